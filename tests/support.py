@@ -1,0 +1,51 @@
+"""Helpers shared by the tests: random arms and states, hypothesis strategies."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from hypothesis import strategies as st
+
+from planner import PlanarArm
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def random_arm(rng: np.random.Generator, n: int, **overrides) -> PlanarArm:
+    """An arm with link lengths 0.05-1 m, masses 0.2-5 kg, any COM fraction, inertias from
+    zero to twice the uniform rod's, a random base and gravity 9.81."""
+    lengths = rng.uniform(0.05, 1.0, n)
+    masses = rng.uniform(0.2, 5.0, n)
+    params = dict(
+        lengths=lengths,
+        masses=masses,
+        com_fractions=rng.uniform(0.0, 1.0, n),
+        inertias=rng.uniform(0.0, 2.0, n) * masses * lengths**2 / 12,
+        base=rng.uniform(-1, 1, 2),
+        gravity=9.81,
+    )
+    params.update(overrides)
+    return PlanarArm(**params)
+
+
+def random_states(
+    rng: np.random.Generator, n: int, N: int, speed: float = 3.0, accel: float = 10.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """N states: q uniform on [-pi, pi], |qd| <= speed rad/s, |qdd| <= accel rad/s^2."""
+    return (
+        rng.uniform(-np.pi, np.pi, (N, n)),
+        rng.uniform(-speed, speed, (N, n)),
+        rng.uniform(-accel, accel, (N, n)),
+    )
+
+
+@st.composite
+def arms_and_states(draw, n_min: int = 1, n_max: int = 8, N: int = 5):
+    """(arm, q, qd, qdd) with a random arm of n_min..n_max links and N random states."""
+    n = draw(st.integers(n_min, n_max))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    gravity = draw(st.sampled_from([0.0, 9.81, 1.62]))
+    arm = random_arm(rng, n, gravity=gravity)
+    return (arm, *random_states(rng, n, N))
