@@ -8,6 +8,8 @@ absolute angle ``phi``, ``u'(phi) = (-sin phi, cos phi)`` its derivative.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -23,6 +25,7 @@ __all__ = [
     "tip_jacobian",
     "tip_jacobian_dot",
     "tip_position",
+    "tip_position_and_jacobian",
 ]
 
 Array = NDArray[np.float64]
@@ -60,7 +63,18 @@ def com_positions(arm: PlanarArm, q: ArrayLike) -> Array:
 
 def tip_position(arm: PlanarArm, q: ArrayLike) -> Array:
     """(..., 2) tip position [m]."""
-    return joint_positions(arm, q)[..., -1, :]
+    phi = absolute_angles(arm, q)
+    return arm.base + np.stack([np.cos(phi) @ arm.lengths, np.sin(phi) @ arm.lengths], axis=-1)
+
+
+def tip_position_and_jacobian(arm: PlanarArm, q: ArrayLike) -> tuple[Array, Array]:
+    """(tip (..., 2) [m], its Jacobian (..., 2, n) [m/rad]) sharing one set of sines and
+    cosines."""
+    phi = absolute_angles(arm, q)
+    lc, ls = np.cos(phi) * arm.lengths, np.sin(phi) * arm.lengths
+    S = _upper_ones(arm.n)
+    tip = arm.base + np.stack([lc.sum(axis=-1), ls.sum(axis=-1)], axis=-1)
+    return tip, np.stack([-ls @ S, lc @ S], axis=-2)
 
 
 def tip_angle(arm: PlanarArm, q: ArrayLike) -> Array:
@@ -72,8 +86,8 @@ def tip_jacobian(arm: PlanarArm, q: ArrayLike) -> Array:
     """(..., 2, n) Jacobian of the tip position: ``J[:, a] = sum_{k >= a} l_k u'(phi_k)``
     [m/rad]."""
     phi = absolute_angles(arm, q)
-    du = arm.lengths * np.stack([-np.sin(phi), np.cos(phi)], axis=-2)
-    return np.cumsum(du[..., ::-1], axis=-1)[..., ::-1]
+    S = _upper_ones(arm.n)
+    return np.stack([(-np.sin(phi) * arm.lengths) @ S, (np.cos(phi) * arm.lengths) @ S], axis=-2)
 
 
 def tip_jacobian_dot(arm: PlanarArm, q: ArrayLike, qd: ArrayLike) -> Array:
@@ -101,6 +115,14 @@ def point_jacobians(arm: PlanarArm, q: ArrayLike) -> Array:
     out = Ez.swapaxes(-1, -2)[..., :, :, None] - Ez[..., None, :, :n]
     mask = np.arange(n)[None, :] < np.arange(n + 1)[:, None]
     return out * mask[:, None, :]
+
+
+@lru_cache(maxsize=64)
+def _upper_ones(n: int) -> Array:
+    """(n, n) with ones where row >= column: ``x @ S`` sums x over k >= a."""
+    S = np.tril(np.ones((n, n)))
+    S.flags.writeable = False
+    return S
 
 
 def _unit(phi: Array) -> Array:

@@ -41,6 +41,32 @@ def _cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_rows(rows: list[tuple[str, str]]) -> None:
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from planner import load_scenario, plan
+
+    from .progress import clear_line, progress_printer
+
+    scenario = load_scenario(args.scenario)
+    result = plan(scenario, progress=progress_printer())
+    clear_line()
+    print(
+        f"{scenario.name}: {scenario.task.describe()}, {scenario.duration:g} s, "
+        f"{scenario.arm.n} joints, {scenario.options.basis} basis"
+    )
+    _print_rows(result.summary_rows())
+    if args.output is not None:
+        result.trajectory.save(args.output)
+        state = "" if result.success else " (marked failed)"
+        print(f"  wrote {args.output}{state}")
+    return 0 if result.success else 1
+
+
 def _parser() -> argparse.ArgumentParser:
     from importlib.metadata import version
 
@@ -52,6 +78,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"armplan {version('armplan')}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p_plan = sub.add_parser("plan", help="plan a scenario and print a summary")
+    p_plan.add_argument("scenario", type=Path, help="the scenario .toml file")
+    p_plan.add_argument("-o", "--output", type=Path, help="write the trajectory (.npz) here")
+    p_plan.set_defaults(run=_cmd_plan)
     m = sub.add_parser("model", help="write an MJCF model file")
     m.add_argument("--paper-arm", action="store_true", help="the paper's 3R arm alone")
     m.add_argument("-o", "--output", type=Path, required=True, help="the .xml file to write")

@@ -1,0 +1,195 @@
+"""Independent re-checks of a plan on a dense time grid.
+
+These do not use the solver's constraint machinery: they evaluate the trajectory from its
+basis on a grid ``dense_factor`` times finer than the samples, recompute torques, tip
+positions and path distances from scratch, and compare each with its bound. The planner uses
+them to find violations between samples (and refine there); validation reports them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .arm import PlanarArm
+from .basis import TrajectoryBasis
+from .dynamics import inverse_dynamics
+from .formulation import unwrap_goal_angle
+from .kinematics import tip_angle, tip_position
+from .options import PlannerOptions
+from .task import PathTask, PointToPointTask, Task
+
+__all__ = ["Check", "check_motion", "dense_times"]
+
+Array = NDArray[np.float64]
+
+#: Boundary conditions are eliminated exactly, so they hold to round-off: 1e-9 in their units.
+BOUNDARY_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Check:
+    """One measured quantity against its bound.
+
+    Attributes:
+        name: what was checked (``limits.qdd``, ``goal.tip``, ...).
+        measured: the worst value found (an error or an excess over a bound; NaN fails).
+        tolerance: the largest value that passes.
+        unit: of both.
+        where: where the worst value is (time, joint), for people.
+        times: times [s] of local maxima above tolerance (for refinement), not reported.
+    """
+
+    name: str
+    measured: float
+    tolerance: float
+    unit: str
+    where: str = ""
+    times: tuple[float, ...] = field(default=(), repr=False)
+
+    @property
+    def passed(self) -> bool:
+        # NaN never passes: comparisons with NaN are False.
+        return bool(self.measured <= self.tolerance)
+
+    def as_dict(self) -> dict[str, object]:
+        d = asdict(self)
+        d.pop("times")
+        d["passed"] = self.passed
+        return d
+
+    def describe(self) -> str:
+        verdict = "ok" if self.passed else "FAILED"
+        at = f" at {self.where}" if self.where else ""
+        return (
+            f"{self.name}: {self.measured:.3g} {self.unit} (tolerance "
+            f"{self.tolerance:.3g}){at} {verdict}"
+        )
+
+
+def dense_times(duration: float, samples: int, factor: int) -> Array:
+    """The grid ``factor`` times denser than the samples, both ends included."""
+    return np.linspace(0.0, duration, factor * (samples - 1) + 1)
+
+
+def _peaks(t: Array, excess: Array, tol: float, limit: int = 12) -> tuple[float, ...]:
+    """Times of the largest local maxima of ``excess`` that exceed ``tol``."""
+    over = excess > tol
+    if not over.any():
+        return ()
+    e = np.where(over, excess, -np.inf)
+    left = np.r_[-np.inf, e[:-1]]
+    right = np.r_[e[1:], -np.inf]
+    idx = np.flatnonzero(over & (e >= left) & (e >= right))
+    idx = idx[np.argsort(-excess[idx])][:limit]
+    return tuple(float(x) for x in t[np.sort(idx)])
+
+
+def _worst(name: str, t: Array, excess: Array, tol: float, unit: str) -> Check:
+    """A check of an excess over time, (len(t),) or (len(t), n) per joint."""
+    e = np.where(np.isnan(excess), np.inf, excess)
+    flat = e.reshape(len(t), -1)
+    k = int(np.argmax(flat.max(axis=0)))
+    i = int(np.argmax(flat[:, k]))
+    where = f"t = {t[i]:.4g} s" + (f", joint {k + 1}" if excess.ndim == 2 else "")
+    times = _peaks(t, flat.max(axis=1), tol)
+    return Check(name, float(flat[i, k]), tol, unit, where, times)
+
+
+def check_motion(
+    arm: PlanarArm,
+    task: Task,
+    options: PlannerOptions,
+    basis: TrajectoryBasis,
+    coefficients: Array,
+    dense_factor: int | None = None,
+) -> list[Check]:
+    """Every constraint of the plan re-checked on the dense grid: boundary conditions, the
+    goal or the path, and each joint limit. (Obstacle clearance is checked by
+    :mod:`planner.obstacles`.)"""
+    factor = dense_factor or options.dense_factor
+    T = basis.duration
+    t = dense_times(T, options.samples, factor)
+    q, qd, qdd = basis.evaluate(coefficients, t)
+    tip = tip_position(arm, q)
+    tol_feas = options.feasibility_tolerance
+    checks: list[Check] = []
+
+    def boundary(name: str, value: Array, target: Array, unit: str) -> None:
+        err = float(np.max(np.abs(value - target)))
+        checks.append(Check(name, err if np.isfinite(err) else np.inf, BOUNDARY_TOL, unit))
+
+    if task.q_start is not None:
+        boundary("start.q", q[0], task.q_start, "rad")
+    boundary("start.qd", qd[0], 0.0, "rad/s")
+    boundary("end.qd", qd[-1], 0.0, "rad/s")
+    if options.rest_acceleration:
+        boundary("start.qdd", qdd[0], 0.0, "rad/s^2")
+        boundary("end.qdd", qdd[-1], 0.0, "rad/s^2")
+
+    if isinstance(task, PointToPointTask):
+        if task.q_goal is not None:
+            boundary("goal.q", q[-1], task.q_goal, "rad")
+        else:
+            err = float(np.linalg.norm(tip[-1] - task.goal))
+            checks.append(Check("goal.tip", err, tol_feas * arm.reach, "m"))
+            if task.goal_angle is not None:
+                target = unwrap_goal_angle(task.goal_angle, float(np.sum(task.q_start)))
+                boundary("goal.angle", tip_angle(arm, q[-1]), target, "rad")
+    elif isinstance(task, PathTask):
+        path = task.path
+        sigma, dist = path.project(tip)
+        tol = options.path_tolerance
+        checks.append(_worst("path.deviation", t, dist, tol * (1 + tol_feas), "m"))
+        start_tol = tol if task.q_start is not None else tol_feas * arm.reach
+        checks.append(
+            Check("path.start", float(np.linalg.norm(tip[0] - path.start)), start_tol, "m")
+        )
+        checks.append(
+            Check("path.end", float(np.linalg.norm(tip[-1] - path.end)), tol_feas * arm.reach, "m")
+        )
+        # Backwards motion: how far the projection falls behind its running maximum.
+        back = np.maximum.accumulate(sigma) - sigma
+        checks.append(_worst("path.backtrack", t, back, tol, "m"))
+
+    lim = arm.limits
+    for name, values, lo, hi, unit in (
+        ("limits.q", q, lim.q_min, lim.q_max, "rad"),
+        ("limits.qd", qd, None if lim.qd_max is None else -lim.qd_max, lim.qd_max, "rad/s"),
+        ("limits.qdd", qdd, None if lim.qdd_max is None else -lim.qdd_max, lim.qdd_max, "rad/s^2"),
+    ):
+        if lo is None and hi is None:
+            continue
+        _limit(checks, name, t, values, lo, hi, unit, tol_feas)
+    if lim.tau_max is not None:
+        tau = inverse_dynamics(arm, q, qd, qdd)
+        _limit(checks, "limits.tau", t, tau, -lim.tau_max, lim.tau_max, "N m", tol_feas)
+    return checks
+
+
+def _limit(
+    checks: list[Check],
+    name: str,
+    t: Array,
+    values: Array,
+    lo: Array | None,
+    hi: Array | None,
+    unit: str,
+    tol_feas: float,
+) -> None:
+    n = values.shape[1]
+    lo = np.full(n, -np.inf) if lo is None else np.asarray(lo)
+    hi = np.full(n, np.inf) if hi is None else np.asarray(hi)
+    with np.errstate(invalid="ignore"):
+        excess = np.maximum(values - hi, lo - values)
+    bound = np.maximum(
+        np.where(np.isfinite(hi), np.abs(hi), 0.0), np.where(np.isfinite(lo), np.abs(lo), 0.0)
+    )
+    # Relative to each joint's bound; then reported in the bound's units for the worst joint.
+    rel = excess / np.where(bound > 0, bound, 1.0)
+    c = _worst(name, t, rel, tol_feas, "")
+    k = int(np.nanargmax(np.where(np.isnan(rel), np.inf, rel).max(axis=0)))
+    scale = bound[k] if bound[k] > 0 else 1.0
+    checks.append(Check(name, c.measured * scale, tol_feas * scale, unit, c.where, c.times))

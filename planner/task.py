@@ -1,0 +1,76 @@
+"""What the arm has to do: reach a goal (point to point) or follow a path."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .paths import Path
+
+__all__ = ["PathTask", "PointToPointTask", "Task"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class PointToPointTask:
+    """Rest to rest from ``q_start`` (n,) [rad] to a goal: the tip at ``goal`` (2,) [m]
+    (optionally with the last link at absolute angle ``goal_angle`` [rad]), or the joints at
+    ``q_goal`` (n,) [rad]. Exactly one of ``goal`` and ``q_goal`` is set."""
+
+    q_start: Array
+    goal: Array | None = None
+    goal_angle: float | None = None
+    q_goal: Array | None = None
+
+    def __post_init__(self) -> None:
+        if (self.goal is None) == (self.q_goal is None):
+            raise ValueError("a point-to-point task needs exactly one of goal and q_goal")
+        if self.goal_angle is not None and self.goal is None:
+            raise ValueError("goal_angle goes with a tip goal, not with q_goal")
+        for name in ("q_start", "goal", "q_goal"):
+            v = getattr(self, name)
+            if v is not None:
+                a = np.array(v, dtype=float)
+                a.flags.writeable = False
+                object.__setattr__(self, name, a)
+
+    kind = "point_to_point"
+
+    def describe(self) -> str:
+        if self.q_goal is not None:
+            return "joints to " + _vec(self.q_goal) + " rad"
+        text = "tip to " + _vec(self.goal) + " m"  # type: ignore[arg-type]
+        if self.goal_angle is not None:
+            text += f" at {self.goal_angle:.4g} rad"
+        return text
+
+
+@dataclass(frozen=True, eq=False)
+class PathTask:
+    """The tip along ``path`` from its start to its end, never backwards, within the planner's
+    ``path_tolerance``; from rest at ``q_start`` (n,) [rad] or, when that is None, from a rest
+    configuration the planner chooses."""
+
+    path: Path
+    q_start: Array | None = None
+
+    def __post_init__(self) -> None:
+        if self.q_start is not None:
+            a = np.array(self.q_start, dtype=float)
+            a.flags.writeable = False
+            object.__setattr__(self, "q_start", a)
+
+    kind = "path"
+
+    def describe(self) -> str:
+        return "tip along " + self.path.describe()
+
+
+Task = PointToPointTask | PathTask
+
+
+def _vec(v: Array) -> str:
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
