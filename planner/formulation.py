@@ -87,6 +87,12 @@ def build_problem(
     if isinstance(task, PointToPointTask):
         if task.q_goal is not None:
             eqs.append(JointState("goal.q", T, 0, task.q_goal))
+        elif n == 1:
+            # One link has one way to put its tip on the goal; two tip equations for one
+            # angle would make SLSQP's equality system singular.
+            d = task.goal - arm.base  # type: ignore[operator]
+            angle = unwrap_goal_angle(float(np.arctan2(d[1], d[0])), float(task.q_start[0]))
+            eqs.append(JointState("goal.tip", T, 0, np.array([angle])))
         else:
             cons.append(TipPosition("goal.tip", arm, task.goal, M - 1))  # type: ignore[arg-type]
             if task.goal_angle is not None:

@@ -71,6 +71,8 @@ def solve_ik_batch(
 
     e = residual(q)
     err = np.linalg.norm(e, axis=1)
+    # Levenberg-Marquardt per seed: damping lam [m^2] shrinks after a step that reduces the
+    # error and grows after one that does not.
     lam = np.full(S, 1e-2 * scale**2)
     active = np.ones(S, dtype=bool)
     eye = np.eye(e.shape[1])
@@ -135,7 +137,7 @@ def ik_branches(
         flipped[j] = -flipped[j]
         seeds.append(flipped)
     rng = np.random.default_rng(12345)
-    seeds.extend(rng.uniform(-np.pi, np.pi, (max(8, 2 * count), n)))
+    seeds.extend(rng.uniform(-np.pi, np.pi, (max(6, count + 2), n)))
     q, ok = solve_ik_batch(arm, target, np.array(seeds), angle)
     solutions = list(q[ok])
     if angle is None and solutions:

@@ -25,6 +25,7 @@ __all__ = [
     "tip_jacobian",
     "tip_jacobian_dot",
     "tip_position",
+    "tip_from_trig",
     "tip_position_and_jacobian",
 ]
 
@@ -71,7 +72,13 @@ def tip_position_and_jacobian(arm: PlanarArm, q: ArrayLike) -> tuple[Array, Arra
     """(tip (..., 2) [m], its Jacobian (..., 2, n) [m/rad]) sharing one set of sines and
     cosines."""
     phi = absolute_angles(arm, q)
-    lc, ls = np.cos(phi) * arm.lengths, np.sin(phi) * arm.lengths
+    return tip_from_trig(arm, np.cos(phi), np.sin(phi))
+
+
+def tip_from_trig(arm: PlanarArm, c: Array, s: Array) -> tuple[Array, Array]:
+    """(tip (..., 2), Jacobian (..., 2, n)) from the cosines and sines of the absolute link
+    angles, (..., n) each (for callers that have them already)."""
+    lc, ls = c * arm.lengths, s * arm.lengths
     S = _upper_ones(arm.n)
     tip = arm.base + np.stack([lc.sum(axis=-1), ls.sum(axis=-1)], axis=-1)
     return tip, np.stack([-ls @ S, lc @ S], axis=-2)

@@ -97,10 +97,10 @@ def _initial_x(problem: TrajectoryProblem, guess: Guess) -> Array:
 
 
 #: A start is abandoned when its iterate comes within this distance [rad, in the basis
-#: coefficients] of a plan already found ...
-SAME_PLAN = 1e-2
-#: ... or when, nearly feasible after a few iterations, its objective exceeds the best plan's
-#: by this factor (local optima of different branches differ by orders of magnitude).
+#: coefficients] of a plan already found without beating it by 0.1% ...
+SAME_PLAN = 5e-2
+#: ... or when, nearly feasible (scaled violation below 1e-3), its objective exceeds the best
+#: plan's by this factor (local optima of different branches differ by orders of magnitude).
 DOMINATED = 10.0
 
 
@@ -111,11 +111,11 @@ def _race(runs: Sequence[SolveRun], guesses: Sequence[Guess], tol: float) -> Mon
     best = min((r.objective for _, r in done), default=np.inf)
 
     def monitor(point: Point, iteration: int) -> str | None:
-        for k, r in done:
-            if np.max(np.abs(point.x - r.x)) < SAME_PLAN:
-                return f"stopped: converging to the plan of start {k + 1}"
         J = point.objective[0]
-        if iteration >= 3 and DOMINATED * best < J and scaled_violation(point) < 1e-3:
+        for k, r in done:
+            if np.max(np.abs(point.x - r.x)) < SAME_PLAN and J >= r.objective * (1 - 1e-3):
+                return f"stopped: converging to the plan of start {k + 1}"
+        if J > DOMINATED * best and scaled_violation(point) < 1e-3:
             return f"stopped: objective {J:.3g} is over {DOMINATED:g}x the best ({best:.3g})"
         return None
 

@@ -27,7 +27,7 @@ from .arm import PlanarArm
 from .basis import TrajectoryBasis
 from .constraints.base import Constraint, LinearEquality, Violation
 from .dynamics import DynamicsEvaluation
-from .kinematics import tip_jacobian, tip_position, tip_position_and_jacobian
+from .kinematics import tip_from_trig, tip_jacobian, tip_position, tip_position_and_jacobian
 from .objectives import Objective, ObjectiveValue
 from .paths import Path
 
@@ -82,9 +82,12 @@ class Maps:
         Z: (nx, nz) a basis of their null space: ``x = x_p + Z z``.
     """
 
-    def __init__(self, layout: Layout, x_p: Array, Z: Array) -> None:
+    def __init__(self, layout: Layout, x_p: Array, Z: Array, parent: Maps | None = None,
+                 T: Array | None = None) -> None:
         self.layout = layout
         self.x_p, self.Z = x_p, Z
+        #: For reparameterised maps, the maps they came from and T with z_parent = T z.
+        self.parent, self.T = parent, T
         self.Z_pinv = np.linalg.pinv(Z) if Z.size else np.zeros((Z.shape[1], Z.shape[0]))
         nz = Z.shape[1]
         self.nz = nz
@@ -121,7 +124,7 @@ class Maps:
 
     def reparameterised(self, T: Array) -> Maps:
         """The same maps in new variables y with ``z = T y`` (T square, invertible)."""
-        return Maps(self.layout, self.x_p, self.Z @ T)
+        return Maps(self.layout, self.x_p, self.Z @ T, parent=self, T=T)
 
     @property
     def Gq(self) -> Array:
@@ -203,12 +206,17 @@ class Point:
         return cache[id(path)]
 
     def tip_at(self, m: int) -> tuple[Array, Array]:
-        """(tip (2,), Jacobian (2, n)) at node m alone (no work at the other nodes)."""
+        """(tip (2,), Jacobian (2, n)) at node m alone (no work at the other nodes); from
+        the dynamics' sines and cosines when those exist already."""
         if "tip_jac" in self.__dict__:
             return self.tip[m], self.tip_jac[m]
         cache = self.__dict__.setdefault("_tip_nodes", {})
         if m not in cache:
-            cache[m] = tip_position_and_jacobian(self.problem.arm, self.q[m])
+            arm = self.problem.arm
+            if "dyn" in self.__dict__:
+                cache[m] = tip_from_trig(arm, self.dyn.c[m], self.dyn.s[m])
+            else:
+                cache[m] = tip_position_and_jacobian(arm, self.q[m])
         return cache[m]
 
     @cached_property
@@ -243,6 +251,10 @@ class Point:
         blocks = [c.evaluate(self) for c in prob.constraints if c.kind == kind and not c.linear]
         if not blocks:
             return b + A @ self.z, A
+        if not len(b):
+            if len(blocks) == 1:
+                return blocks[0]
+            return np.concatenate([v for v, _ in blocks]), np.vstack([j for _, j in blocks])
         return (
             np.concatenate([*(v for v, _ in blocks), b + A @ self.z]),
             np.vstack([*(j for _, j in blocks), A]),
@@ -312,7 +324,7 @@ class TrajectoryProblem:
             lin = [c for c in self.constraints if c.kind == kind and c.linear]
             A = np.vstack([c.A for c in lin]) if lin else np.zeros((0, maps.nz))
             b = np.concatenate([c.b for c in lin]) if lin else np.zeros(0)
-            self._linear[kind] = (A, b)
+            self._linear[kind] = (np.asfortranarray(A), b)
 
     def linear_block(self, kind: str) -> tuple[Array, Array]:
         """(A, b) of the stacked linear blocks of ``kind``."""

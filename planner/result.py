@@ -113,10 +113,8 @@ class PlanResult:
             )
         lim = self.tightest_limit()
         if lim is not None:
-            rows.append(
-                (
-                    "tightest limit",
-                    f"{lim.name}: margin {-lim.measured:.3g} {lim.unit} at {lim.where}",
-                )
-            )
+            margin = -lim.measured
+            state = ("at the bound" if margin <= lim.tolerance
+                     else f"margin {margin:.3g} {lim.unit}")
+            rows.append(("tightest limit", f"{lim.name} {state} ({lim.where})"))
         return rows

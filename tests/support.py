@@ -49,3 +49,58 @@ def arms_and_states(draw, n_min: int = 1, n_max: int = 8, N: int = 5):
     gravity = draw(st.sampled_from([0.0, 9.81, 1.62]))
     arm = random_arm(rng, n, gravity=gravity)
     return (arm, *random_states(rng, n, N))
+
+
+def toml_dumps(data: dict) -> str:
+    """A minimal TOML writer for test scenarios: scalars, lists of scalars or of lists,
+    inline tables for dicts inside a table, tables and arrays of tables at the top."""
+
+    def value(v) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, float):
+            if v != v:
+                return "nan"
+            if v in (float("inf"), float("-inf")):
+                return "inf" if v > 0 else "-inf"
+            return repr(v)
+        if isinstance(v, str):
+            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+        raise TypeError(type(v))
+
+    lines: list[str] = []
+
+    def table(prefix: str, d: dict) -> None:
+        subs = []
+        for k, v in d.items():
+            if isinstance(v, dict) and prefix.count(".") < 1 and k in ("limits",):
+                subs.append((k, v))
+            else:
+                lines.append(f"{k} = {value(v)}")
+        for k, v in subs:
+            lines.append(f"[{prefix}.{k}]")
+            table(f"{prefix}.{k}", v)
+
+    top_tables = []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            top_tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            top_tables.append((k, v))
+        else:
+            lines.append(f"{k} = {value(v)}")
+    for k, v in top_tables:
+        if isinstance(v, list):
+            for item in v:
+                lines.append(f"[[{k}]]")
+                table(k, item)
+        else:
+            lines.append(f"[{k}]")
+            table(k, v)
+    return "\n".join(lines) + "\n"

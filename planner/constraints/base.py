@@ -111,7 +111,13 @@ class LinearConstraint(Constraint):
 
     def bind(self, maps: Maps) -> None:
         super().bind(maps)
-        self.A, self.b = self.affine(maps)
+        # In reparameterised variables (z_parent = T z) the rows are A_parent T: computed
+        # once for the parent maps, then one product per reparameterisation.
+        base = maps.parent or maps
+        if getattr(self, "_base", None) is not base:
+            self._A_base, self.b = self.affine(base)
+            self._base = base
+        self.A = self._A_base if maps.T is None else self._A_base @ maps.T
 
     def evaluate(self, point: Point) -> tuple[Array, Array]:
         return self.b + self.A @ point.z, self.A

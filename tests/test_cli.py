@@ -1,0 +1,72 @@
+"""The armplan command: exit 0 on success, 1 when no feasible plan exists, 2 on bad input
+with a one-line message and no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from support import ROOT, toml_dumps
+
+from planner import load_trajectory
+
+ARMPLAN = [sys.executable, "-m", "validate.cli"]
+
+
+def run(*args, cwd=None):
+    return subprocess.run([*ARMPLAN, *args], capture_output=True, text=True, cwd=cwd or ROOT,
+                          timeout=600)
+
+
+def test_plan_prints_summary_and_writes_trajectory(tmp_path):
+    out = tmp_path / "p2p.npz"
+    r = run("plan", "scenarios/paper_point_to_point.toml", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    for label in ("objective", "solve time", "iterations", "winning start", "tip error"):
+        assert label in r.stdout
+    assert load_trajectory(out).success
+    assert r.stderr == ""  # progress is shown on terminals only
+
+
+def test_infeasible_plan_exits_1_and_marks_the_file(tmp_path):
+    scenario = {
+        "duration": 0.5,
+        "arm": {"lengths": [0.4, 0.3, 0.2], "masses": [1.0, 2.0, 1.0],
+                "limits": {"qdd_max": [0.05, 0.05, 0.05]}},
+        "task": {"type": "point_to_point", "q_start": [0.0, 0.5, 0.5], "goal": [0.1, 0.6]},
+        "planner": {"starts": 1, "max_iterations": 100},
+    }
+    (tmp_path / "slow.toml").write_text(toml_dumps(scenario))
+    out = tmp_path / "slow.npz"
+    r = run("plan", str(tmp_path / "slow.toml"), "-o", str(out))
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "FAILED" in r.stdout and "violated by" in r.stdout
+    traj = load_trajectory(out)
+    assert not traj.success and "violated by" in traj.message
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("duration = 1.0\n[arm]\nlengths = [0.4]\nmasses = [-1.0]\n",
+         "arm.masses[0] must be > 0, got -1.0"),
+        ("duration = = 1", "invalid TOML"),
+        ("durashun = 1.0", "unknown key 'durashun'"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(tmp_path, content, message):
+    (tmp_path / "bad.toml").write_text(content)
+    r = run("plan", str(tmp_path / "bad.toml"))
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_missing_file_and_bad_arguments_exit_2(tmp_path):
+    r = run("plan", str(tmp_path / "none.toml"))
+    assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr
+    r = run("plan")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = run("frobnicate")
+    assert r.returncode == 2
