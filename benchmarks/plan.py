@@ -36,8 +36,9 @@ GOAL = np.array([0.5, 0.6])
 
 
 def b1(starts: int | None = None) -> Scenario:
-    arm = PlanarArm([0.4, 0.4, 0.4], [1.0, 2.0, 1.0], gravity=9.81,
-                    limits=JointLimits(qdd_max=[3.0, 3.0, 3.0]))
+    arm = PlanarArm(
+        [0.4, 0.4, 0.4], [1.0, 2.0, 1.0], gravity=9.81, limits=JointLimits(qdd_max=[3.0, 3.0, 3.0])
+    )
     opts = PlannerOptions() if starts is None else PlannerOptions(starts=starts)
     return Scenario("B1", T, arm, PointToPointTask(q_start=Q0, goal=GOAL), opts)
 
@@ -90,10 +91,16 @@ class Baseline:
         return np.concatenate([3.0 - qdd, 3.0 + qdd])
 
     def solve(self):
-        return minimize(self.objective, self.x0, method="SLSQP",
-                        constraints=[{"type": "eq", "fun": self.equalities},
-                                     {"type": "ineq", "fun": self.inequalities}],
-                        options={"maxiter": 500, "ftol": 1e-10})
+        return minimize(
+            self.objective,
+            self.x0,
+            method="SLSQP",
+            constraints=[
+                {"type": "eq", "fun": self.equalities},
+                {"type": "ineq", "fun": self.inequalities},
+            ],
+            options={"maxiter": 500, "ftol": 1e-10},
+        )
 
 
 def median_wall(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
@@ -112,19 +119,25 @@ def main() -> None:
     args = ap.parse_args()
     repeats = 5 if args.quick else 15
     rows = []
-    for label, scenario in (("armplan, default (4 starts)", b1()),
-                            ("armplan, 1 start", b1(starts=1))):
+    for label, scenario in (
+        ("armplan, default (4 starts)", b1()),
+        ("armplan, 1 start", b1(starts=1)),
+    ):
         t, r = median_wall(lambda s=scenario: plan(s), repeats)
         rows.append((label, t, r.iterations, r.objective, r.success))
     base = Baseline()
     tb, rb = median_wall(base.solve, max(5, repeats // 3))
     rows.append(("SLSQP + finite differences + mj_inverse", tb, rb.nit, rb.fun, rb.success))
     print(f"B1 (median of >= 5 runs each; optimum J* = {J_STAR} W^2 s)")
-    print(f"{'solver':<42} {'time':>10} {'iterations':>10} {'J [W^2 s]':>12} "
-          f"{'|J/J* - 1|':>11} {'speed-up':>9}")
+    print(
+        f"{'solver':<42} {'time':>10} {'iterations':>10} {'J [W^2 s]':>12} "
+        f"{'|J/J* - 1|':>11} {'speed-up':>9}"
+    )
     for label, t, it, J, ok in rows:
-        print(f"{label:<42} {t * 1e3:>8.2f} ms {it:>10d} {J:>12.7f} {abs(J / J_STAR - 1):>11.1e} "
-              f"{tb / t:>8.1f}x{'' if ok else '  (not converged)'}")
+        print(
+            f"{label:<42} {t * 1e3:>8.2f} ms {it:>10d} {J:>12.7f} {abs(J / J_STAR - 1):>11.1e} "
+            f"{tb / t:>8.1f}x{'' if ok else '  (not converged)'}"
+        )
 
 
 if __name__ == "__main__":

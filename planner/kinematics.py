@@ -22,10 +22,10 @@ __all__ = [
     "joint_positions",
     "point_jacobians",
     "tip_angle",
+    "tip_from_trig",
     "tip_jacobian",
     "tip_jacobian_dot",
     "tip_position",
-    "tip_from_trig",
     "tip_position_and_jacobian",
 ]
 

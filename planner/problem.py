@@ -82,8 +82,14 @@ class Maps:
         Z: (nx, nz) a basis of their null space: ``x = x_p + Z z``.
     """
 
-    def __init__(self, layout: Layout, x_p: Array, Z: Array, parent: Maps | None = None,
-                 T: Array | None = None) -> None:
+    def __init__(
+        self,
+        layout: Layout,
+        x_p: Array,
+        Z: Array,
+        parent: Maps | None = None,
+        T: Array | None = None,
+    ) -> None:
         self.layout = layout
         self.x_p, self.Z = x_p, Z
         #: For reparameterised maps, the maps they came from and T with z_parent = T z.

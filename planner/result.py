@@ -114,7 +114,6 @@ class PlanResult:
         lim = self.tightest_limit()
         if lim is not None:
             margin = -lim.measured
-            state = ("at the bound" if margin <= lim.tolerance
-                     else f"margin {margin:.3g} {lim.unit}")
+            state = "at the bound" if margin <= lim.tolerance else f"margin {margin:.3g} {lim.unit}"
             rows.append(("tightest limit", f"{lim.name} {state} ({lim.where})"))
         return rows

@@ -89,9 +89,9 @@ def toml_dumps(data: dict) -> str:
 
     top_tables = []
     for k, v in data.items():
-        if isinstance(v, dict):
-            top_tables.append((k, v))
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+        if isinstance(v, dict) or (
+            isinstance(v, list) and v and all(isinstance(x, dict) for x in v)
+        ):
             top_tables.append((k, v))
         else:
             lines.append(f"{k} = {value(v)}")

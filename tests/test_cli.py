@@ -15,8 +15,9 @@ ARMPLAN = [sys.executable, "-m", "validate.cli"]
 
 
 def run(*args, cwd=None):
-    return subprocess.run([*ARMPLAN, *args], capture_output=True, text=True, cwd=cwd or ROOT,
-                          timeout=600)
+    return subprocess.run(
+        [*ARMPLAN, *args], capture_output=True, text=True, cwd=cwd or ROOT, timeout=600
+    )
 
 
 def test_plan_prints_summary_and_writes_trajectory(tmp_path):
@@ -32,8 +33,11 @@ def test_plan_prints_summary_and_writes_trajectory(tmp_path):
 def test_infeasible_plan_exits_1_and_marks_the_file(tmp_path):
     scenario = {
         "duration": 0.5,
-        "arm": {"lengths": [0.4, 0.3, 0.2], "masses": [1.0, 2.0, 1.0],
-                "limits": {"qdd_max": [0.05, 0.05, 0.05]}},
+        "arm": {
+            "lengths": [0.4, 0.3, 0.2],
+            "masses": [1.0, 2.0, 1.0],
+            "limits": {"qdd_max": [0.05, 0.05, 0.05]},
+        },
         "task": {"type": "point_to_point", "q_start": [0.0, 0.5, 0.5], "goal": [0.1, 0.6]},
         "planner": {"starts": 1, "max_iterations": 100},
     }
@@ -49,8 +53,10 @@ def test_infeasible_plan_exits_1_and_marks_the_file(tmp_path):
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        ("duration = 1.0\n[arm]\nlengths = [0.4]\nmasses = [-1.0]\n",
-         "arm.masses[0] must be > 0, got -1.0"),
+        (
+            "duration = 1.0\n[arm]\nlengths = [0.4]\nmasses = [-1.0]\n",
+            "arm.masses[0] must be > 0, got -1.0",
+        ),
         ("duration = = 1", "invalid TOML"),
         ("durashun = 1.0", "unknown key 'durashun'"),
     ],

@@ -47,12 +47,21 @@ def assert_close(analytic, numeric, what):
 
 
 def problem_for(n, basis, objective, task_kind, rng):
-    arm = random_arm(rng, n, limits=JointLimits(
-        q_min=np.full(n, -3.0), q_max=np.full(n, 3.0), qd_max=np.full(n, 2.0),
-        qdd_max=np.full(n, 5.0), tau_max=np.full(n, 20.0)))
+    arm = random_arm(
+        rng,
+        n,
+        limits=JointLimits(
+            q_min=np.full(n, -3.0),
+            q_max=np.full(n, 3.0),
+            qd_max=np.full(n, 2.0),
+            qdd_max=np.full(n, 5.0),
+            tau_max=np.full(n, 20.0),
+        ),
+    )
     q0 = rng.uniform(-1, 1, n)
-    options = PlannerOptions(objective=objective, basis=basis, control_points=9, samples=21,
-                             energy_smoothing=0.05)
+    options = PlannerOptions(
+        objective=objective, basis=basis, control_points=9, samples=21, energy_smoothing=0.05
+    )
     tip0 = tip_position(arm, q0)
     near = [tip_position(arm, q0 + rng.uniform(-0.3, 0.3, n)) for _ in range(2)]
     if task_kind == "tip":
@@ -98,7 +107,10 @@ def test_objective_and_constraint_gradients(n, basis, objective, task):
     assert_close(g, central_jacobian(lambda x: np.array([prob.fun(x)[0]]), z)[0], "objective")
     names = [c.name for c in prob.constraints]
     assert "limits.tau" in names and "limits.qdd" in names
-    for kind, fun, jac in (("eq", prob.eq_fun, prob.eq_jac), ("ineq", prob.ineq_fun, prob.ineq_jac)):
+    for kind, fun, jac in (
+        ("eq", prob.eq_fun, prob.eq_jac),
+        ("ineq", prob.ineq_fun, prob.ineq_jac),
+    ):
         J = jac(z)
         assert J.shape == (len(fun(z)), prob.nz)
         assert_close(J, central_jacobian(fun, z), f"{kind} constraints")
@@ -108,10 +120,11 @@ def test_objective_and_constraint_gradients(n, basis, objective, task):
 def test_each_block_separately(block):
     """Every block's own Jacobian, so a wrong one cannot hide behind a right neighbour."""
     rng = np.random.default_rng(7)
-    task = {"path.deviation": "arc", "path.heading": "arc", "goal.tip": "tip",
-            "limits.tau": "tip"}[block]
+    task = {"path.deviation": "arc", "path.heading": "arc", "goal.tip": "tip", "limits.tau": "tip"}[
+        block
+    ]
     prob, z = problem_for(4, "bspline", "power", task, rng)
     c = next(c for c in prob.constraints if c.name == block)
-    values, J = c.evaluate(prob.point(z))
+    _values, J = c.evaluate(prob.point(z))
     numeric = central_jacobian(lambda x: c.evaluate(prob.point(x))[0], z)
     assert_close(J, numeric, block)

@@ -20,16 +20,25 @@ from support import ROOT
 from planner import ArcPath, PathTask, PointToPointTask, load_scenario, load_trajectory, plan
 from validate import mujoco_inverse_dynamics
 
-SCENARIOS = sorted(p for p in (ROOT / "scenarios").glob("*.toml")
-                   if "obstacles" not in p.read_text() and "avoidance" not in p.stem)
+SCENARIOS = sorted(
+    p
+    for p in (ROOT / "scenarios").glob("*.toml")
+    if "obstacles" not in p.read_text() and "avoidance" not in p.stem
+)
 
 
 def motion(traj, t):
     """q, qd, qdd at t from the trajectory's coefficients, without the planner's basis code."""
     if traj.basis == "quintic":
         mono = traj.monomial_coefficients()
-        cols = [(np.polyval(mono[:, j], t), np.polyval(np.polyder(mono[:, j]), t),
-                 np.polyval(np.polyder(mono[:, j], 2), t)) for j in range(traj.n)]
+        cols = [
+            (
+                np.polyval(mono[:, j], t),
+                np.polyval(np.polyder(mono[:, j]), t),
+                np.polyval(np.polyder(mono[:, j], 2), t),
+            )
+            for j in range(traj.n)
+        ]
         return tuple(np.stack([c[k] for c in cols], axis=1) for k in range(3))
     K, p, T = len(traj.coefficients), 5, traj.duration
     knots = np.r_[np.zeros(p + 1), np.linspace(0, 1, K - p + 1)[1:-1], np.ones(p + 1)] * T
@@ -45,8 +54,12 @@ def tip_of(arm, q):
 def path_distance(path, pts):
     if isinstance(path, ArcPath):
         ang = np.linspace(path.start_angle, path.end_angle, 20001)
-        line = shapely.LineString(np.c_[path.center[0] + path.radius * np.cos(ang),
-                                        path.center[1] + path.radius * np.sin(ang)])
+        line = shapely.LineString(
+            np.c_[
+                path.center[0] + path.radius * np.cos(ang),
+                path.center[1] + path.radius * np.sin(ang),
+            ]
+        )
         # A 20001-point chord approximation is within R (dtheta)^2 / 8 of the arc.
         slack = path.radius * ((path.end_angle - path.start_angle) / 20000) ** 2 / 8
     else:

@@ -48,16 +48,16 @@ def test_single_link_torque_optimum_is_the_cubic(basis, goal):
     if goal == "q_goal":
         task = PointToPointTask(q_start=[Q0], q_goal=[Q0 + D])
     else:
-        task = PointToPointTask(q_start=[Q0], goal=0.5 * np.array([np.cos(Q0 + D),
-                                                                   np.sin(Q0 + D)]))
+        task = PointToPointTask(q_start=[Q0], goal=0.5 * np.array([np.cos(Q0 + D), np.sin(Q0 + D)]))
     opts = PlannerOptions(objective="torque", basis=basis, samples=201, quadrature="simpson")
     r = plan(Scenario("cubic", T, arm, task, opts))
     assert r.success, r.message
     Jexact = joint_inertia(arm) ** 2 * 12 * D**2 / T**3
     assert r.objective == pytest.approx(Jexact, rel=1e-7)
     s = r.trajectory.t / T
-    np.testing.assert_allclose(r.trajectory.q[:, 0], Q0 + D * (3 * s**2 - 2 * s**3), rtol=0,
-                               atol=1e-7)
+    np.testing.assert_allclose(
+        r.trajectory.q[:, 0], Q0 + D * (3 * s**2 - 2 * s**3), rtol=0, atol=1e-7
+    )
 
 
 def test_trapezoid_optimum_matches_an_independent_kkt_solve():
@@ -82,22 +82,29 @@ def test_trapezoid_optimum_matches_an_independent_kkt_solve():
 
 def test_rest_acceleration_forces_minimum_jerk():
     arm = one_link()
-    opts = PlannerOptions(objective="torque", basis="quintic", samples=201,
-                          quadrature="simpson", rest_acceleration=True)
+    opts = PlannerOptions(
+        objective="torque",
+        basis="quintic",
+        samples=201,
+        quadrature="simpson",
+        rest_acceleration=True,
+    )
     r = plan(Scenario("minjerk", T, arm, PointToPointTask(q_start=[Q0], q_goal=[Q0 + D]), opts))
     assert r.success, r.message
     assert r.counts["free variables"] == 0
     t = r.trajectory.t
     s = t / T
-    np.testing.assert_allclose(r.trajectory.q[:, 0], Q0 + D * (10 * s**3 - 15 * s**4 + 6 * s**5),
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        r.trajectory.q[:, 0], Q0 + D * (10 * s**3 - 15 * s**4 + 6 * s**5), rtol=0, atol=1e-12
+    )
     # The integrand (J qdd)^2 has degree 6, so Simpson's rule is not exact: the planner's
     # value is the rule applied to the exact motion, and that lies within Simpson's error
     # bound (T h^4 / 180 times the fourth derivative, ~5e-7 relative here) of the closed form.
     J = joint_inertia(arm)
     qdd = D / T**2 * (60 * s - 180 * s**2 + 120 * s**3)
-    assert r.objective == pytest.approx(float(quadrature_weights(t, "simpson") @ (J * qdd) ** 2),
-                                        rel=1e-12)
+    assert r.objective == pytest.approx(
+        float(quadrature_weights(t, "simpson") @ (J * qdd) ** 2), rel=1e-12
+    )
     assert r.objective == pytest.approx(J**2 * D**2 * 120 / 7 / T**3, rel=1e-6)
 
 
@@ -107,13 +114,15 @@ def test_holding_a_pose_costs_no_power():
     r = plan(Scenario("hold", 2.0, arm, PointToPointTask(q_start=q0, q_goal=q0)))
     assert r.success
     assert 0.0 <= r.objective <= 1e-20
-    np.testing.assert_allclose(r.trajectory.q, np.broadcast_to(q0, r.trajectory.q.shape),
-                               rtol=0, atol=1e-10)
+    np.testing.assert_allclose(
+        r.trajectory.q, np.broadcast_to(q0, r.trajectory.q.shape), rtol=0, atol=1e-10
+    )
 
 
 def b1() -> Scenario:
-    arm = PlanarArm([0.4, 0.4, 0.4], [1.0, 2.0, 1.0], gravity=9.81,
-                    limits=JointLimits(qdd_max=[3.0, 3.0, 3.0]))
+    arm = PlanarArm(
+        [0.4, 0.4, 0.4], [1.0, 2.0, 1.0], gravity=9.81, limits=JointLimits(qdd_max=[3.0, 3.0, 3.0])
+    )
     return Scenario("B1", 2.0, arm, PointToPointTask(q_start=[-0.5, 1.0, 0.8], goal=[0.5, 0.6]))
 
 

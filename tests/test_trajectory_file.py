@@ -22,8 +22,9 @@ from planner.trajectory import FORMAT
 @pytest.fixture(scope="module")
 def traj():
     arm = PlanarArm([0.4, 0.3], [1.0, 1.0])
-    return plan(Scenario("two", 1.0, arm, PointToPointTask(q_start=[0.2, 0.4], goal=[0.3, 0.4]))
-                ).trajectory
+    return plan(
+        Scenario("two", 1.0, arm, PointToPointTask(q_start=[0.2, 0.4], goal=[0.3, 0.4]))
+    ).trajectory
 
 
 def test_round_trip_is_exact(traj, tmp_path):
@@ -31,11 +32,18 @@ def test_round_trip_is_exact(traj, tmp_path):
     back = load_trajectory(tmp_path / "t.npz")
     for name in ("t", "q", "qd", "qdd", "tau", "tip", "coefficients"):
         np.testing.assert_array_equal(getattr(back, name), getattr(traj, name))
-    assert (back.basis, back.duration, back.objective) == (traj.basis, traj.duration,
-                                                           traj.objective)
+    assert (back.basis, back.duration, back.objective) == (
+        traj.basis,
+        traj.duration,
+        traj.objective,
+    )
     assert back.objective_value == traj.objective_value and back.success
-    np.testing.assert_allclose(np.load(tmp_path / "t.npz")["monomial_coefficients"],
-                               traj.monomial_coefficients(), rtol=0, atol=0)
+    np.testing.assert_allclose(
+        np.load(tmp_path / "t.npz")["monomial_coefficients"],
+        traj.monomial_coefficients(),
+        rtol=0,
+        atol=0,
+    )
 
 
 def test_write_is_atomic(traj, tmp_path, monkeypatch):
@@ -71,12 +79,16 @@ def _contents(path):
         (lambda d: d.pop("tau"), "missing tau"),
         (lambda d: d.update(q=d["q"][:, :1]), "qd must have shape"),
         (lambda d: d.update(tip=d["tip"][:-1]), "tip must have shape"),
-        (lambda d: d.update(qdd=np.where(d["qdd"] == d["qdd"][3, 0], np.nan, d["qdd"])),
-         "qdd contains NaN or inf"),
+        (
+            lambda d: d.update(qdd=np.where(d["qdd"] == d["qdd"][3, 0], np.nan, d["qdd"])),
+            "qdd contains NaN or inf",
+        ),
         (lambda d: d.update(t=d["t"][::-1].copy()), "t must increase"),
         (lambda d: d.update(header=np.array("{not json")), "unreadable header"),
-        (lambda d: d.update(header=np.array(json.dumps({"format": "other/1"}))),
-         f"not an {FORMAT} file"),
+        (
+            lambda d: d.update(header=np.array(json.dumps({"format": "other/1"}))),
+            f"not an {FORMAT} file",
+        ),
         (lambda d: d.update(coefficients=d["coefficients"][:5]), "bad basis"),
         (lambda d: d.update(q=d["q"].astype(str)), "q must be numeric"),
     ],
