@@ -130,20 +130,31 @@ class TrajectoryBasis:
         return C
 
     @cached_property
-    def _velocity_map(self) -> Array:
-        """(K - 1, K) map from control points to the derivative's control points (per unit
-        of s): ``p (c_{i+1} - c_i) / (t_{i+p+1} - t_{i+1})``."""
-        K, p, t = self.K, DEGREE, self.knots
-        D = np.zeros((K - 1, K))
-        for i in range(K - 1):
-            h = p / (t[i + p + 1] - t[i + 1])
-            D[i, i], D[i, i + 1] = -h, h
-        return D
+    def _derivative_maps(self) -> tuple[Array, Array]:
+        """Maps from the control points to those of the first (K - 1, K) and second
+        (K - 2, K) derivatives, per unit of s: a clamped B-spline of degree p with knots t has
+        the derivative of degree p - 1 with knots t[1:-1] and control points
+        ``p (c_{i+1} - c_i) / (t_{i+p+1} - t_{i+1})``."""
+
+        def step(K: int, p: int, t: Array) -> Array:
+            D = np.zeros((K - 1, K))
+            for i in range(K - 1):
+                h = p / (t[i + p + 1] - t[i + 1])
+                D[i, i], D[i, i + 1] = -h, h
+            return D
+
+        D1 = step(self.K, DEGREE, self.knots)
+        D2 = step(self.K - 1, DEGREE - 1, self.knots[1:-1]) @ D1
+        return D1, D2
 
     def velocity_control_points(self, coefficients: ArrayLike) -> Array:
         """(K - 1, n) control points of qd(t) [rad/s]; by the convex-hull property
         ``max_t |qd_j(t)| <= max_i |V_ij|`` (equality at the ends)."""
-        return self._velocity_map @ self._check(coefficients) / self.duration
+        return self._derivative_maps[0] @ self._check(coefficients) / self.duration
+
+    def acceleration_control_points(self, coefficients: ArrayLike) -> Array:
+        """(K - 2, n) control points of qdd(t) [rad/s^2], bounding it the same way."""
+        return self._derivative_maps[1] @ self._check(coefficients) / self.duration**2
 
     def monomial_coefficients(self, coefficients: ArrayLike) -> Array:
         """(6, n) the paper's eq.-5 coefficients ``(a, b, c, d, e, f)`` per joint, with

@@ -12,9 +12,11 @@ from .arm import PlanarArm
 from .basis import TrajectoryBasis
 from .constraints.base import Constraint, LinearEquality
 from .constraints.boundary import JointState, TipAngle, TipPosition
+from .constraints.clearance import Clearance
 from .constraints.limits import JointBounds, TorqueBounds
 from .constraints.path import PathDeviation, PathHeading
 from .objectives import make_objective, quadrature_weights
+from .obstacles import ObstacleSet
 from .options import PlannerOptions
 from .problem import Layout, TrajectoryProblem
 from .task import PointToPointTask, Task
@@ -61,9 +63,10 @@ def build_problem(
     options: PlannerOptions,
     duration: float,
     extra_times: Sequence[float] = (),
-    extra_constraints: Sequence[Constraint] = (),
+    obstacles: ObstacleSet | None = None,
 ) -> TrajectoryProblem:
-    """The NLP of ``task`` (see :mod:`planner.problem`)."""
+    """The NLP of ``task`` (see :mod:`planner.problem`); with ``obstacles`` (and
+    ``options.avoid_obstacles``) a clearance block keeps every link away from them."""
     basis = make_basis(options, duration)
     times, sample_index = node_times(duration, options.samples, extra_times)
     M = len(times)
@@ -115,7 +118,8 @@ def build_problem(
         cons.append(JointBounds("limits.qdd", 2, -lim.qdd_max, lim.qdd_max, n, M))
     if lim.tau_max is not None and np.any(np.isfinite(lim.tau_max)):
         cons.append(TorqueBounds(lim.tau_max, n, M))
-    cons.extend(extra_constraints)
+    if obstacles is not None and len(obstacles) and options.avoid_obstacles:
+        cons.append(Clearance(arm, obstacles, options.margin, M))
     # Blocks without rows (every bound infinite) are dropped.
     cons = [c for c in cons if len(c.rows.node)]
     objective = make_objective(options.objective, options.energy_smoothing)

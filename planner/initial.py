@@ -14,16 +14,19 @@ from numpy.typing import NDArray
 
 from .arm import PlanarArm
 from .kinematics import tip_angle, tip_jacobian, tip_position
+from .obstacles import ObstacleSet
 from .paths import Path
 
 __all__ = [
     "Guess",
     "branch_signature",
+    "detours",
     "ik_branches",
     "minimum_jerk",
     "solve_ik",
     "solve_ik_batch",
     "track_path",
+    "with_via",
 ]
 
 Array = NDArray[np.float64]
@@ -186,3 +189,62 @@ def track_path(
             return None
         qs.append(q)
     return t, np.array(qs)
+
+
+def with_via(
+    q0: Array, q1: Array, via: Array, duration: float, count: int = 61
+) -> tuple[Array, Array]:
+    """Rest-to-rest motion from q0 to q1 passing ``via`` (..., n) at mid-time: the
+    minimum-jerk motion plus the bump ``16 s^2 (1 - s)^2`` (zero slope at both ends, 1 at
+    s = 1/2) times the offset of ``via`` from the straight motion's midpoint. A quintic, so
+    both bases hold it exactly. Returns (t (count,), q (..., count, n))."""
+    t, q = minimum_jerk(q0, q1, duration, count)
+    s = (t / duration)[:, None]
+    mid = 0.5 * (np.asarray(q0) + np.asarray(q1))
+    bump = 16 * s**2 * (1 - s) ** 2
+    return t, q + bump * (np.asarray(via)[..., None, :] - mid)
+
+
+def detours(
+    arm: PlanarArm,
+    obstacles: ObstacleSet,
+    q0: Array,
+    q1: Array,
+    duration: float,
+    required: float,
+    count: int,
+    candidates: int = 96,
+) -> list[tuple[Array, Array, float, str]]:
+    """Up to ``count`` collision-avoiding motions from q0 to q1: the straight minimum-jerk
+    motion if it keeps ``required`` clearance [m], else via points found by a quick
+    sampling search in joint space around its midpoint (offsets of growing size, seeded
+    deterministically), ranked by how much they penetrate and then by the detour's size.
+    Each entry is (t, q, penetration, label) with penetration the summed clearance shortfall
+    [m] over 41 sample times."""
+    t, q = minimum_jerk(q0, q1, duration, 41)
+    shortfall = np.maximum(required - obstacles.clearance(arm, q).min(axis=2), 0.0).sum()
+    if shortfall == 0.0:
+        return [(t, q, 0.0, "")]
+    rng = np.random.default_rng(2024)
+    mid = 0.5 * (np.asarray(q0) + np.asarray(q1))
+    scales = np.repeat([0.25, 0.5, 1.0, 1.5], candidates // 4)
+    offsets = rng.normal(size=(len(scales), arm.n)) * scales[:, None]
+    vias = mid + offsets
+    t, qs = with_via(q0, q1, vias, duration, 41)  # (C, 41, n)
+    c = obstacles.clearance(arm, qs).min(axis=3)  # (C, 41, n)
+    pen = np.maximum(required - c, 0.0).sum(axis=(1, 2))
+    size = np.abs(offsets).sum(axis=1)
+    order = np.lexsort((size, pen))
+    return [
+        (
+            t,
+            qs[i],
+            float(pen[i]),
+            f", detour via {_vec(vias[i])} rad" + (", still colliding" if pen[i] > 0 else ""),
+        )
+        for i in order[:count]
+    ]
+
+
+def _vec(v: Array) -> str:
+    return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"

@@ -20,12 +20,14 @@ from importlib.metadata import PackageNotFoundError, version
 import numpy as np
 from numpy.typing import NDArray
 
-from .checks import Check, check_motion
+from .basis import TrajectoryBasis
+from .checks import Check, check_motion, dense_times
 from .dynamics import inverse_dynamics
 from .errors import PlanError
 from .formulation import build_problem, make_basis
-from .initial import Guess, ik_branches, minimum_jerk, track_path
+from .initial import Guess, detours, ik_branches, minimum_jerk, track_path
 from .kinematics import tip_position
+from .obstacles import ObstacleSet
 from .problem import Layout, Point, TrajectoryProblem
 from .result import PlanResult, StartReport
 from .scenario_model import Scenario
@@ -47,32 +49,69 @@ def _version() -> str:
         return "unknown"
 
 
+def _avoiding(scenario: Scenario) -> ObstacleSet | None:
+    """The obstacles to plan around, or None (none, or ``avoid_obstacles`` is false)."""
+    if scenario.obstacles and scenario.options.avoid_obstacles:
+        return scenario.obstacle_set
+    return None
+
+
+def _required(scenario: Scenario) -> float:
+    """Clearance the links must keep beyond their radius [m]: the margin."""
+    return scenario.options.margin
+
+
 def initial_guesses(scenario: Scenario) -> list[Guess]:
-    """The initial joint motions the planner starts from (see module docstring)."""
+    """The initial joint motions the planner starts from (see module docstring). With
+    obstacles, goal configurations in collision are dropped and motions that would hit an
+    obstacle are replaced by detours through sampled via points."""
     arm, task, T = scenario.arm, scenario.task, scenario.duration
     count = scenario.options.starts
+    obstacles = _avoiding(scenario)
+    required = _required(scenario)
+
+    def free(q: Array) -> bool:
+        return obstacles is None or bool(obstacles.clearance(arm, q).min() >= required)
+
+    def motions(q0: Array, q1: Array, label: str, k: int) -> list[Guess]:
+        if obstacles is None:
+            t, q = minimum_jerk(q0, q1, T)
+            return [Guess(label, t, q)]
+        return [
+            Guess(label + note, t, q)
+            for t, q, _, note in detours(arm, obstacles, q0, q1, T, required, k)
+        ]
+
     guesses: list[Guess] = []
     if isinstance(task, PointToPointTask):
         if task.q_goal is not None:
-            t, q = minimum_jerk(task.q_start, task.q_goal, T)
-            return [Guess("minimum jerk to q_goal", t, q)]
-        branches = ik_branches(arm, task.goal, task.q_start, count, task.goal_angle)
+            return motions(task.q_start, task.q_goal, "minimum jerk to q_goal", count)
+        branches = ik_branches(arm, task.goal, task.q_start, 2 * count, task.goal_angle)
+        branches = [b for b in branches if free(b)][:count]
         if not branches:
             raise PlanError(
                 "no inverse-kinematics solution reaches task.goal within the joint limits"
+                + (" and clear of the obstacles" if obstacles is not None else "")
             )
+        per_branch = max(1, count // len(branches))
         for i, qg in enumerate(branches):
-            t, q = minimum_jerk(task.q_start, qg, T)
-            guesses.append(Guess(f"IK branch {i + 1}, q(T) = {_vec(qg)} rad", t, q))
-        return guesses
+            guesses += motions(
+                task.q_start, qg, f"IK branch {i + 1}, q(T) = {_vec(qg)} rad", per_branch
+            )
+        return guesses[: max(count, len(branches))]
     assert isinstance(task, PathTask)
     path = task.path
     if task.q_start is not None:
         starts = [task.q_start]
     else:
-        starts = ik_branches(arm, path.start, np.zeros(arm.n), count)
+        starts = [s for s in ik_branches(arm, path.start, np.zeros(arm.n), 2 * count) if free(s)][
+            :count
+        ]
         if not starts:
-            raise PlanError("no inverse-kinematics solution puts the tip on the path's start")
+            raise PlanError(
+                "no inverse-kinematics solution puts the tip on the path's start"
+                + (" clear of the obstacles" if obstacles is not None else "")
+            )
     for q0 in starts:
         tracked = track_path(arm, path, q0, T)
         label = f"path tracked from q(0) = {_vec(q0)} rad"
@@ -90,6 +129,38 @@ def initial_guesses(scenario: Scenario) -> list[Guess]:
     if not guesses:
         raise PlanError("no initial guess reaches the path's end")
     return guesses
+
+
+def obstacle_checks(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> list[Check]:
+    """The dense obstacle checks of a motion: the exact ray-casting test on the dense grid
+    (and every bisection point), and the clearance certified between them."""
+    obstacles = scenario.obstacle_set
+    opts = scenario.options
+    t = dense_times(scenario.duration, opts.samples, opts.dense_factor)
+    sw = obstacles.sweep(scenario.arm, basis, C, t, _required(scenario))
+    where = f"t = {sw.time:.4g} s, link {sw.link + 1}, {obstacles.obstacles[sw.obstacle].name}"
+    hits = sw.crossings
+    # A contact between samples is usually the edge of a stretch where a link slides along
+    # an obstacle: add the dense points around each low point, not the point alone.
+    step = t[1] - t[0]
+    near = sorted(
+        {
+            float(x)
+            for low in sw.low
+            for x in np.clip(low + step * np.arange(-5, 6), 0.0, scenario.duration)
+        }
+    )
+    return [
+        Check("clearance", _required(scenario) - sw.minimum, 0.0, "m", where, tuple(near)),
+        Check(
+            "collisions",
+            float(len(hits)),
+            0.0,
+            "times",
+            f"first at t = {hits[0]:.4g} s" if hits else "",
+            hits[:12],
+        ),
+    ]
 
 
 def _initial_x(problem: TrajectoryProblem, guess: Guess) -> Array:
@@ -143,8 +214,6 @@ def plan(
     Args:
         scenario: the problem.
         progress: called with a short line as each start and refinement finishes.
-        extra_checks: more dense checks ``(scenario, coefficients) -> [Check]`` whose
-            failures also trigger refinement (obstacle clearance uses this).
 
     Returns:
         A :class:`PlanResult`; ``success`` is False when no feasible plan was found (the
@@ -157,7 +226,8 @@ def plan(
     arm, task, opts, T = scenario.arm, scenario.task, scenario.options, scenario.duration
     say = progress or (lambda _msg: None)
     guesses = initial_guesses(scenario)
-    problem = build_problem(arm, task, opts, T)
+    obstacles = _avoiding(scenario)
+    problem = build_problem(arm, task, opts, T, obstacles=obstacles)
     base = problem.maps
     x0s = [_initial_x(problem, g) for g in guesses]
     J0 = problem.point(base.z_of(x0s[0])).objective[0]
@@ -199,8 +269,8 @@ def plan(
     def dense(x: Array, lay: Layout) -> list[Check]:
         C = x.reshape(lay.K, lay.n)
         checks = check_motion(arm, task, opts, lay.basis, C)
-        if extra_checks is not None:
-            checks += extra_checks(scenario, C)
+        if obstacles is not None:
+            checks += obstacle_checks(scenario, lay.basis, C)
         return checks
 
     layout = problem.layout
@@ -213,7 +283,7 @@ def plan(
             break
         extra |= new_times
         rounds += 1
-        problem = build_problem(arm, task, opts, T, extra_times=sorted(extra))
+        problem = build_problem(arm, task, opts, T, extra_times=sorted(extra), obstacles=obstacles)
         problem.objective_scale = runs[0].objective if runs[0].objective > 0 else 1.0
         x0 = best.x
         layout = problem.layout
@@ -240,6 +310,9 @@ def plan(
     else:
         message = "all constraints hold"
     success = feasible and not failed
+    notes = ()
+    if scenario.obstacles and not opts.avoid_obstacles:
+        notes = (_ignored_obstacles(scenario, layout.basis, C),)
     trajectory = _trajectory(
         scenario,
         C,
@@ -270,6 +343,27 @@ def plan(
         refinements=rounds,
         nodes=layout.M,
         counts=problem.counts(),
+        notes=notes,
+    )
+
+
+def _ignored_obstacles(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> str:
+    """What the plan does with the obstacles it was told to ignore."""
+    obstacles = scenario.obstacle_set
+    opts = scenario.options
+    t = dense_times(scenario.duration, opts.samples, opts.dense_factor)
+    q, _, _ = basis.evaluate(C, t)
+    hits = obstacles.crossings(scenario.arm, q).any(axis=(1, 2))
+    contacts = obstacles.contacts(scenario.arm, q, t)
+    head = "obstacles ignored while planning (planner.avoid_obstacles = false): "
+    if not contacts:
+        return head + "the motion happens to keep clear of them"
+    worst = max(contacts, key=lambda c: c.depth)
+    times = sorted({c.time for c in contacts})
+    return (
+        head + f"the links overlap them at {len(times)} of {len(t)} dense times "
+        f"({int(hits.sum())} with a segment crossing), from t = {times[0]:.4g} s to "
+        f"{times[-1]:.4g} s, deepest {worst.describe(obstacles.obstacles)}"
     )
 
 

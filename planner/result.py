@@ -44,6 +44,7 @@ class PlanResult:
         checks: the dense re-checks.
         refinements: rounds that added check points; nodes: samples plus check points.
         counts: variables and constraint rows of the final problem.
+        notes: remarks that are not failures (obstacles ignored on request, ...).
     """
 
     success: bool
@@ -62,6 +63,7 @@ class PlanResult:
     refinements: int = 0
     nodes: int = 0
     counts: dict[str, int] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     def check(self, name: str) -> Check | None:
         """The dense check called ``name``, if any."""
@@ -104,11 +106,11 @@ class PlanResult:
             )
         clear = self.check("clearance")
         if clear is not None:
+            where = f", least at {clear.where}" if clear.where else ""
             rows.append(
                 (
                     "clearance",
-                    f"{-clear.measured:.3g} m beyond the required "
-                    f"(dense grid){' at ' + clear.where if clear.where else ''}",
+                    f"{-clear.measured:.3g} m beyond the margin, certified over the motion{where}",
                 )
             )
         lim = self.tightest_limit()
@@ -116,4 +118,5 @@ class PlanResult:
             margin = -lim.measured
             state = "at the bound" if margin <= lim.tolerance else f"margin {margin:.3g} {lim.unit}"
             rows.append(("tightest limit", f"{lim.name} {state} ({lim.where})"))
+        rows.extend(("note", note) for note in self.notes)
         return rows

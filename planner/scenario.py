@@ -18,10 +18,12 @@ from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
+import shapely
 
 from .arm import JointLimits, PlanarArm
 from .errors import ArmError, ScenarioError
 from .kinematics import tip_position
+from .obstacles import Obstacle, ObstacleSet, parse_obstacles
 from .options import BASES, OBJECTIVES, QUADRATURES, PlannerOptions
 from .paths import ArcPath, LinePath, Path, PolylinePath
 from .scenario_model import Scenario
@@ -393,6 +395,8 @@ def parse_scenario(text: str, name: str = "scenario", source_path: str = "") -> 
     options = _options(top.table("planner", tuple(f.name for f in fields(PlannerOptions))))
     task = _task(top.table("task", _TASK, required=True), arm, options)  # type: ignore[arg-type]
     obstacles = _obstacles(top.raw("obstacles"), arm)
+    if obstacles and options.avoid_obstacles:
+        _check_clear(arm, task, options, ObstacleSet(obstacles))
     return Scenario(
         scenario_name,
         duration,
@@ -405,12 +409,77 @@ def parse_scenario(text: str, name: str = "scenario", source_path: str = "") -> 
     )
 
 
-def _obstacles(raw: Any, arm: PlanarArm) -> tuple:
-    if raw is None:
-        return ()
-    from .obstacles import parse_obstacles
+def _obstacles(raw: Any, arm: PlanarArm) -> tuple[Obstacle, ...]:
+    return () if raw is None else parse_obstacles(raw)
 
-    return parse_obstacles(raw)
+
+def _check_clear(
+    arm: PlanarArm, task: Any, options: PlannerOptions, obstacles: ObstacleSet
+) -> None:
+    """Refuse a start, a goal or a path that is already in collision (or closer than the
+    margin): no plan could avoid it."""
+    margin = options.margin
+    names = [o.name for o in obstacles.obstacles]
+
+    def config(q: np.ndarray, key: str) -> None:
+        c = obstacles.clearance(arm, q)  # (n, O)
+        link, k = np.unravel_index(int(np.argmin(c)), c.shape)
+        worst = float(c[link, k])
+        if worst < margin:
+            what = (
+                f"inside {names[k]} by {-worst:.3g} m"
+                if worst < 0
+                else f"{worst:.3g} m from {names[k]}, less than planner.margin = {margin:.3g} m"
+            )
+            raise ScenarioError(
+                f"{key} puts link {link + 1} {what} (clearance beyond the link "
+                f"radius {arm.link_radius:.3g} m)"
+            )
+
+    def points(pts: np.ndarray, key: str) -> None:
+        need = arm.link_radius + margin
+        for k, o in enumerate(obstacles.obstacles):
+            poly = shapely.Polygon(o.vertices)
+            d = shapely.distance(shapely.points(pts), poly)
+            inside = shapely.contains_xy(poly, pts[:, 0], pts[:, 1])
+            if not (inside.any() or np.any(d < need)):
+                continue
+            i = int(np.argmax(inside)) if inside.any() else int(np.argmin(d))
+            at = f"({pts[i][0]:.6g}, {pts[i][1]:.6g}) m"
+            if key == "task.goal":
+                what = f"{key} {at} is " + ("inside" if inside[i] else f"{d[i]:.3g} m from")
+            else:
+                what = (
+                    f"{key} "
+                    + ("passes through" if inside[i] else f"comes within {d[i]:.3g} m of")
+                    + f" {names[k]} at {at}"
+                )
+                raise ScenarioError(
+                    what
+                    + (
+                        ""
+                        if inside[i]
+                        else f", less than the link radius plus planner.margin, {need:.3g} m"
+                    )
+                )
+            raise ScenarioError(
+                f"{what} {names[k]}"
+                + (
+                    ""
+                    if inside[i]
+                    else f", less than the link radius plus planner.margin, {need:.3g} m"
+                )
+            )
+
+    if task.q_start is not None:
+        config(task.q_start, "task.q_start")
+    if isinstance(task, PointToPointTask):
+        if task.q_goal is not None:
+            config(task.q_goal, "task.q_goal")
+        else:
+            points(np.asarray(task.goal)[None], "task.goal")
+    else:
+        points(task.path.samples(400), "task.path")
 
 
 def load_scenario(path: str | FilePath) -> Scenario:

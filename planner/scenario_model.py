@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from .arm import PlanarArm
 from .errors import ScenarioError
+from .obstacles import Obstacle, ObstacleSet
 from .options import PlannerOptions
 from .task import PathTask, PointToPointTask, Task
 
@@ -23,7 +25,7 @@ class Scenario:
     arm: PlanarArm
     task: Task
     options: PlannerOptions = field(default_factory=PlannerOptions)
-    obstacles: tuple = ()
+    obstacles: tuple[Obstacle, ...] = ()
     source: str = ""
     path: str = ""
 
@@ -44,3 +46,8 @@ class Scenario:
                     f"task.{key} must have {n} entries (one per joint), got {len(v)}"
                 )
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+
+    @cached_property
+    def obstacle_set(self) -> ObstacleSet:
+        """The obstacles with their convex pieces packed (built once)."""
+        return ObstacleSet(self.obstacles)

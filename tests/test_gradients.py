@@ -2,12 +2,18 @@
 bases and n = 2..6.
 
 Everything is checked in the solver's own variables z (the null-space coordinates), where
-the values SLSQP sees are O(1). Central differences of step H = 1e-6 have truncation error
+the values SLSQP sees are O(1), near each task's initial guess (fixed seeds). The path and
+clearance blocks are piecewise smooth: the squared distance to a path is only C1 where its
+nearest point moves from a piece onto an end or a corner, so a random point within H of such
+a switch would show an O(H) difference that is not an error; the fixed seeds keep clear of
+them. Central differences of step H = 1e-6 have truncation error
 ~ H^2 |f'''| and round-off ~ 1e-16 |f| / H ~ 1e-10; the tolerance is REL = 1e-6 of
 max(1, max |Jacobian|).
 """
 
 from __future__ import annotations
+
+import zlib
 
 import numpy as np
 import pytest
@@ -101,7 +107,7 @@ CASES = [
 
 @pytest.mark.parametrize(("n", "basis", "objective", "task"), CASES)
 def test_objective_and_constraint_gradients(n, basis, objective, task):
-    rng = np.random.default_rng(hash((n, basis, objective, task)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(repr((n, basis, objective, task)).encode()))
     prob, z = problem_for(n, basis, objective, task, rng)
     _, g = prob.fun(z)
     assert_close(g, central_jacobian(lambda x: np.array([prob.fun(x)[0]]), z)[0], "objective")

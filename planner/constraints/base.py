@@ -48,11 +48,12 @@ class Violation:
     time: float | None
     joint: int | None
     scaled: float
+    per: str = "joint"
 
     def describe(self) -> str:
         where = []
         if self.joint is not None:
-            where.append(f"joint {self.joint + 1}")
+            where.append(f"{self.per} {self.joint + 1}")
         if self.time is not None:
             where.append(f"t = {self.time:.4g} s")
         at = f" ({', '.join(where)})" if where else ""
@@ -66,6 +67,8 @@ class Constraint(ABC):
     kind: Literal["eq", "ineq"]
     unit: str
     linear: bool = False
+    #: what a row's index in RowInfo.joint counts: joints, or links for clearance rows
+    per: str = "joint"
 
     def bind(self, maps: Maps) -> None:
         """Called once the variable maps exist; linear blocks precompute here."""
@@ -96,6 +99,7 @@ class Constraint(ABC):
             float(times[node]) if node >= 0 else None,
             joint if joint >= 0 else None,
             float(bad[r]),
+            self.per,
         )
 
 

@@ -1,0 +1,99 @@
+"""Obstacle clearance, continuous in time: over each interval between consecutive nodes,
+the region a link sweeps keeps the margin from every obstacle.
+
+Between nodes m and m + 1 link i moves from segment [a_m, b_m] to [a_m', b_m']; the region it
+sweeps is, to second order in the step, the convex hull of those four points (exactly, for a
+translation or a rotation about an end). Apart from an obstacle, the hull's distance is the
+least distance of the six segments joining the four points (its boundary is among them), so
+one row per (interval, link) reads
+
+    (min over the 6 segments and the convex pieces of sd - r - margin - buffer) / s,
+
+with s = reach / 10, buffer = 1e-6 reach (:data:`planner.obstacles.CLEARANCE_BUFFER`)
+and sd the signed segment distance of :mod:`planner.geometry.distance`. The segments at the
+two nodes are among the six, so this also holds the links clear at every node. The row count
+is (M - 1) n whatever the number of obstacles; the minimum is piecewise smooth, and its
+Jacobian (the nearest pair's gradient, chained through the joint-position Jacobians at both
+nodes) is exact wherever the nearest pair is unique. What the hull misses (the bulge of a
+rotating link beyond the chord, of order R dtheta^2 / 8) is caught by the certified check
+between samples (:meth:`planner.obstacles.ObstacleSet.sweep`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..arm import PlanarArm
+from ..geometry import segment_distance, segment_distance_gradient
+from ..kinematics import joint_positions, point_jacobians
+from ..obstacles import CLEARANCE_BUFFER, HULL_PAIRS, ObstacleSet, hull_corners
+from .base import Constraint, RowInfo
+
+if TYPE_CHECKING:
+    from ..problem import Point
+
+__all__ = ["Clearance"]
+
+Array = NDArray[np.float64]
+
+
+class Clearance(Constraint):
+    name = "clearance"
+    kind = "ineq"
+    unit = "m"
+    per = "link"
+
+    def __init__(self, arm: PlanarArm, obstacles: ObstacleSet, margin: float, M: int) -> None:
+        self.arm = arm
+        self.obstacles = obstacles
+        self.required = arm.link_radius + margin + CLEARANCE_BUFFER * arm.reach
+        self.scale = 0.1 * arm.reach
+        self.M = M
+
+    @property
+    def rows(self) -> RowInfo:
+        M, n = self.M, self.arm.n
+        return RowInfo(
+            np.repeat(np.arange(M - 1), n),
+            np.tile(np.arange(n), M - 1),
+            np.full((M - 1) * n, self.scale),
+        )
+
+    def evaluate(self, point: Point) -> tuple[Array, Array]:
+        arm, n = self.arm, self.arm.n
+        q = point.q
+        M = len(q)
+        P = joint_positions(arm, q)  # (M, n + 1, 2)
+        corners = hull_corners(P[:-1], P[1:])  # (M - 1, n, 4, 2)
+        ends = corners[:, :, HULL_PAIRS]  # (M - 1, n, 6, 2, 2)
+        a6 = ends[..., 0, :].reshape(-1, 2)
+        b6 = ends[..., 1, :].reshape(-1, 2)
+        pieces = self.obstacles.pieces
+        count = pieces.count
+        value = segment_distance(a6, b6, pieces, gradient=False).value.reshape(M - 1, n, 6 * count)
+        best = np.argmin(value, axis=2)
+        pair, piece = np.divmod(best, count)
+        rows = (M - 1) * n
+        flat = np.arange(rows) * 6 + pair.reshape(-1)  # the nearest of each row's 6 segments
+        sd = segment_distance_gradient(a6[flat], b6[flat], pieces, piece.reshape(-1))
+        ga = sd.grad_a.reshape(M - 1, n, 2)
+        gb = sd.grad_b.reshape(M - 1, n, 2)
+        # Gradient with respect to each corner (a pair's two ends are two of the corners).
+        g = np.zeros((M - 1, n, 4, 2))
+        ia, ib = HULL_PAIRS[pair, 0], HULL_PAIRS[pair, 1]  # (M - 1, n)
+        m_idx, l_idx = np.meshgrid(np.arange(M - 1), np.arange(n), indexing="ij")
+        np.add.at(g, (m_idx, l_idx, ia), ga)
+        np.add.at(g, (m_idx, l_idx, ib), gb)
+        Jp = point_jacobians(arm, q)  # (M, n + 1, 2, n)
+        d0 = np.einsum("mic,micj->mij", g[:, :, 0], Jp[:-1, :-1]) + np.einsum(
+            "mic,micj->mij", g[:, :, 1], Jp[:-1, 1:]
+        )  # wrt q_m
+        d1 = np.einsum("mic,micj->mij", g[:, :, 2], Jp[1:, :-1]) + np.einsum(
+            "mic,micj->mij", g[:, :, 3], Jp[1:, 1:]
+        )  # wrt q_{m+1}
+        Gq = self._maps.Gq
+        jac = (d0 @ Gq[:-1] + d1 @ Gq[1:]).reshape(rows, -1) / self.scale
+        return (sd.value - self.required) / self.scale, jac
