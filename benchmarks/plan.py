@@ -1,8 +1,9 @@
 """Planning speed: benchmark B1 solved by armplan and, in the same run, by what a user without
 armplan would write (SLSQP with finite-difference gradients and torques from MuJoCo's
-``mj_inverse``).
+``mj_inverse``); then the paper's obstacle case, and 3R and 6R arms among 1, 4 and 16
+obstacles (solve time and constraint rows, to show how the cost grows with obstacles).
 
-    python benchmarks/plan.py [--quick]
+    python benchmarks/plan.py [--quick] [--skip-b1] [--skip-obstacles]
 
 B1: the 3R arm with l = (0.4, 0.4, 0.4) m, m = (1, 2, 1) kg, COM at mid-link, uniform-rod
 inertias, g = 9.81; T = 2 s; quintic basis; q_start = (-0.5, 1.0, 0.8) rad, at rest at both
@@ -25,9 +26,21 @@ from scipy.optimize import minimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from planner import JointLimits, PlanarArm, PlannerOptions, PointToPointTask, Scenario, plan
+from planner import (
+    JointLimits,
+    PlanarArm,
+    PlannerOptions,
+    PointToPointTask,
+    Scenario,
+    load_scenario,
+    plan,
+    tip_position,
+)
 from planner.initial import ik_branches, minimum_jerk
+from planner.obstacles import ObstacleSet, make_obstacle
 from validate import inverse_model
+
+ROOT = Path(__file__).resolve().parent.parent
 
 J_STAR = 5.31958
 T, N = 2.0, 101
@@ -113,11 +126,65 @@ def median_wall(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def cluttered(n: int, count: int) -> Scenario:
+    """An n-link arm (reach 1.2 m, 2 cm radius) moving its tip across the workspace in 3 s
+    among ``count`` square obstacles placed by a seeded random search: each 6-10 cm wide,
+    clear of the start and goal configurations (by 10 cm), of the goal and of each other, at
+    least one on the straight joint-space motion."""
+    arm = PlanarArm(
+        np.full(n, 1.2 / n),
+        np.full(n, 4.0 / n),
+        link_radius=0.02,
+        limits=JointLimits(qdd_max=np.full(n, 15.0)),
+    )
+    q0 = np.r_[-0.6, np.full(n - 1, 1.6 / n)]
+    q1 = np.r_[0.9, np.full(n - 1, 1.2 / n)]
+    goal = tip_position(arm, q1)
+    _, straight = minimum_jerk(q0, q1, 3.0, 41)
+    rng = np.random.default_rng(100 * n + count)
+    placed: list = []
+    while len(placed) < count:
+        if placed:
+            c = rng.uniform(-1.0, 1.0, 2)
+        else:  # the first sits on the straight motion
+            c = tip_position(arm, straight[20]) * rng.uniform(0.6, 0.9)
+        if not 0.35 < np.linalg.norm(c) < 1.05:
+            continue
+        w = rng.uniform(0.015, 0.025) if count > 4 else rng.uniform(0.03, 0.05)
+        a = rng.uniform(0, np.pi / 2)
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        box = c + np.array([[-w, -w], [w, -w], [w, w], [-w, w]]) @ R.T
+        o = make_obstacle(box, f"box{len(placed)}")
+        trial = ObstacleSet([*placed, o])
+        single = ObstacleSet([o])
+        if (
+            single.clearance(arm, q0).min() < 0.1
+            or single.clearance(arm, q1).min() < 0.1
+            or np.linalg.norm(c - goal) < 0.12
+        ):
+            continue
+        if placed and min(np.linalg.norm(c - p.vertices.mean(axis=0)) for p in placed) < 0.15:
+            continue
+        placed = list(trial.obstacles)
+    task = PointToPointTask(q_start=q0, goal=goal)
+    opts = PlannerOptions(basis="bspline", control_points=8, margin=0.01)
+    return Scenario(f"{n}R, {count} obstacles", 3.0, arm, task, opts, tuple(placed))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats (smoke test)")
+    ap.add_argument("--skip-b1", action="store_true")
+    ap.add_argument("--skip-obstacles", action="store_true")
     args = ap.parse_args()
     repeats = 5 if args.quick else 15
+    if not args.skip_b1:
+        b1_table(repeats)
+    if not args.skip_obstacles:
+        obstacle_table(repeats)
+
+
+def b1_table(repeats: int) -> None:
     rows = []
     for label, scenario in (
         ("armplan, default (4 starts)", b1()),
@@ -137,6 +204,32 @@ def main() -> None:
         print(
             f"{label:<42} {t * 1e3:>8.2f} ms {it:>10d} {J:>12.7f} {abs(J / J_STAR - 1):>11.1e} "
             f"{tb / t:>8.1f}x{'' if ok else '  (not converged)'}"
+        )
+
+
+def obstacle_table(repeats: int) -> None:
+    cases = [
+        (
+            "paper obstacle case (3R, 1 box)",
+            load_scenario(ROOT / "scenarios" / "paper_p2p_obstacles.toml"),
+        )
+    ]
+    cases += [(cluttered(n, k).name, cluttered(n, k)) for n in (3, 6) for k in (1, 4, 16)]
+    print()
+    print(f"Obstacles (median of {max(5, repeats // 3)} runs)")
+    print(
+        f"{'case':<34} {'pieces':>6} {'time':>10} {'iterations':>10} {'rows':>6} "
+        f"{'clearance rows':>14} {'refinements':>11} {'result':>8}"
+    )
+    for label, scenario in cases:
+        t, r = median_wall(lambda s=scenario: plan(s), max(5, repeats // 3))
+        clear = next((c for c in r.residuals if c.name == "clearance"), None)
+        rows = r.counts["inequality rows"] + r.counts["equality rows"]
+        crow = (r.nodes - 1) * scenario.arm.n if clear is not None else 0
+        pieces = sum(len(o.pieces) for o in scenario.obstacles)
+        print(
+            f"{label:<34} {pieces:>6} {t * 1e3:>8.1f} ms {r.iterations:>10d} {rows:>6d} "
+            f"{crow:>14d} {r.refinements:>11d} {'ok' if r.success else 'FAILED':>8}"
         )
 
 

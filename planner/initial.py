@@ -16,6 +16,7 @@ from .arm import PlanarArm
 from .kinematics import tip_angle, tip_jacobian, tip_position
 from .obstacles import ObstacleSet
 from .paths import Path
+from .rrt import along_path, connect
 
 __all__ = [
     "Guess",
@@ -222,7 +223,7 @@ def detours(
     Each entry is (t, q, penetration, label) with penetration the summed clearance shortfall
     [m] over 41 sample times."""
     t, q = minimum_jerk(q0, q1, duration, 41)
-    shortfall = np.maximum(required - obstacles.clearance(arm, q).min(axis=2), 0.0).sum()
+    shortfall = np.maximum(required - obstacles.nearest_clearance(arm, q, required), 0.0).sum()
     if shortfall == 0.0:
         return [(t, q, 0.0, "")]
     rng = np.random.default_rng(2024)
@@ -231,11 +232,11 @@ def detours(
     offsets = rng.normal(size=(len(scales), arm.n)) * scales[:, None]
     vias = mid + offsets
     t, qs = with_via(q0, q1, vias, duration, 41)  # (C, 41, n)
-    c = obstacles.clearance(arm, qs).min(axis=3)  # (C, 41, n)
+    c = obstacles.nearest_clearance(arm, qs, required)  # (C, 41, n)
     pen = np.maximum(required - c, 0.0).sum(axis=(1, 2))
     size = np.abs(offsets).sum(axis=1)
     order = np.lexsort((size, pen))
-    return [
+    out = [
         (
             t,
             qs[i],
@@ -244,6 +245,15 @@ def detours(
         )
         for i in order[:count]
     ]
+    if pen[order[0]] > 0:
+        # No single via point clears the obstacles: search joint space for a free path,
+        # with room to spare for the smoothing that fitting it into the basis does.
+        spare = 0.5 * max(arm.link_radius, 0.01 * arm.reach)
+        path = connect(arm, obstacles, q0, q1, required + spare)
+        if path is not None:
+            tp, qp = along_path(path, duration, 81)
+            out.insert(0, (tp, qp, 0.0, f", sampled joint-space path ({len(path)} waypoints)"))
+    return out[:count]
 
 
 def _vec(v: Array) -> str:

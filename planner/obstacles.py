@@ -23,6 +23,7 @@ from .errors import ScenarioError
 from .geometry import (
     ConvexPieces,
     convex_decomposition,
+    nearest_piece,
     segment_distance,
     segments_intersect_polygon,
 )
@@ -193,6 +194,13 @@ class ObstacleSet:
         per = np.full((len(a), count), np.inf)
         np.minimum.at(per.T, self.pieces.obstacle, sd.T)
         return per.reshape(*shape, count) - arm.link_radius
+
+    def nearest_clearance(self, arm: PlanarArm, q: ArrayLike, cutoff: float = np.inf) -> Array:
+        """(..., n) clearance [m] of each link from the nearest obstacle, capped at
+        ``cutoff`` (pieces that cannot come within it are skipped: cheap in clutter)."""
+        a, b, shape = self._segments(arm, q)
+        d, _ = nearest_piece(a, b, self.pieces, cutoff + arm.link_radius)
+        return d.reshape(shape) - arm.link_radius
 
     def crossings(self, arm: PlanarArm, q: ArrayLike) -> NDArray[np.bool_]:
         """(..., n, O) the exact test: whether each link segment meets each polygon."""

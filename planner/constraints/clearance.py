@@ -14,9 +14,12 @@ and sd the signed segment distance of :mod:`planner.geometry.distance`. The segm
 two nodes are among the six, so this also holds the links clear at every node. The row count
 is (M - 1) n whatever the number of obstacles; the minimum is piecewise smooth, and its
 Jacobian (the nearest pair's gradient, chained through the joint-position Jacobians at both
-nodes) is exact wherever the nearest pair is unique. What the hull misses (the bulge of a
-rotating link beyond the chord, of order R dtheta^2 / 8) is caught by the certified check
-between samples (:meth:`planner.obstacles.ObstacleSet.sweep`).
+nodes) is exact wherever the nearest pair is unique. Pieces beyond an influence distance of
+a quarter of the reach are not evaluated (the row reads min(distance, cutoff), continuous
+and constant out there), so the cost grows with the obstacles near the arm, not with all.
+What the hull misses (the bulge of a rotating link beyond the chord, of order
+R dtheta^2 / 8) is caught by the certified check between samples
+(:meth:`planner.obstacles.ObstacleSet.sweep`).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..arm import PlanarArm
-from ..geometry import segment_distance, segment_distance_gradient
+from ..geometry import nearest_piece, segment_distance_gradient
 from ..kinematics import joint_positions, point_jacobians
 from ..obstacles import CLEARANCE_BUFFER, HULL_PAIRS, ObstacleSet, hull_corners
 from .base import Constraint, RowInfo
@@ -51,6 +54,9 @@ class Clearance(Constraint):
         self.obstacles = obstacles
         self.required = arm.link_radius + margin + CLEARANCE_BUFFER * arm.reach
         self.scale = 0.1 * arm.reach
+        # Influence distance: pieces farther than this from a link's swept hull cannot make
+        # its row active; the row reads min(distance, cutoff), continuous, constant beyond.
+        self.cutoff = self.required + 0.25 * arm.reach
         self.M = M
 
     @property
@@ -72,15 +78,20 @@ class Clearance(Constraint):
         a6 = ends[..., 0, :].reshape(-1, 2)
         b6 = ends[..., 1, :].reshape(-1, 2)
         pieces = self.obstacles.pieces
-        count = pieces.count
-        value = segment_distance(a6, b6, pieces, gradient=False).value.reshape(M - 1, n, 6 * count)
-        best = np.argmin(value, axis=2)
-        pair, piece = np.divmod(best, count)
+        dist, piece = nearest_piece(a6, b6, pieces, self.cutoff)
+        dist, piece = dist.reshape(M - 1, n, 6), piece.reshape(M - 1, n, 6)
+        pair = np.argmin(dist, axis=2)  # the nearest of each row's six segments
         rows = (M - 1) * n
-        flat = np.arange(rows) * 6 + pair.reshape(-1)  # the nearest of each row's 6 segments
-        sd = segment_distance_gradient(a6[flat], b6[flat], pieces, piece.reshape(-1))
-        ga = sd.grad_a.reshape(M - 1, n, 2)
-        gb = sd.grad_b.reshape(M - 1, n, 2)
+        flat = np.arange(rows) * 6 + pair.reshape(-1)
+        best = piece.reshape(-1)[flat]
+        near = best >= 0  # rows beyond the influence distance have a constant value
+        value = np.full(rows, self.cutoff)
+        ga = np.zeros((rows, 2))
+        gb = np.zeros((rows, 2))
+        if near.any():
+            sd = segment_distance_gradient(a6[flat[near]], b6[flat[near]], pieces, best[near])
+            value[near], ga[near], gb[near] = sd.value, sd.grad_a, sd.grad_b
+        ga, gb = ga.reshape(M - 1, n, 2), gb.reshape(M - 1, n, 2)
         # Gradient with respect to each corner (a pair's two ends are two of the corners).
         g = np.zeros((M - 1, n, 4, 2))
         ia, ib = HULL_PAIRS[pair, 0], HULL_PAIRS[pair, 1]  # (M - 1, n)
@@ -96,4 +107,4 @@ class Clearance(Constraint):
         )  # wrt q_{m+1}
         Gq = self._maps.Gq
         jac = (d0 @ Gq[:-1] + d1 @ Gq[1:]).reshape(rows, -1) / self.scale
-        return (sd.value - self.required) / self.scale, jac
+        return (value - self.required) / self.scale, jac

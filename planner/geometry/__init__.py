@@ -3,13 +3,19 @@ ray-casting tests, and the differentiable signed distance between segments and c
 polygons."""
 
 from .convex import ConvexPieces, convex_decomposition
-from .distance import SegmentDistance, segment_distance, segment_distance_gradient
+from .distance import (
+    SegmentDistance,
+    nearest_piece,
+    segment_distance,
+    segment_distance_gradient,
+)
 from .raycast import points_in_polygon, segments_intersect_polygon
 
 __all__ = [
     "ConvexPieces",
     "SegmentDistance",
     "convex_decomposition",
+    "nearest_piece",
     "points_in_polygon",
     "segment_distance",
     "segment_distance_gradient",

@@ -136,3 +136,15 @@ class ConvexPieces:
     @property
     def count(self) -> int:
         return len(self.obstacle)
+
+    @property
+    def centers(self) -> Array:
+        """(P, 2) centres of the pieces' bounding circles (their vertex means) [m]."""
+        return self.vertices.mean(axis=1) if self.count else np.zeros((0, 2))
+
+    @property
+    def radii(self) -> Array:
+        """(P,) radii of the bounding circles [m]: every point of piece p lies within
+        ``radii[p]`` of ``centers[p]``."""
+        d = self.vertices - self.centers[:, None, :]
+        return np.sqrt(np.sum(d * d, axis=2)).max(axis=1) if self.count else np.zeros(0)

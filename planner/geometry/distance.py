@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .convex import ConvexPieces
 
-__all__ = ["SegmentDistance", "segment_distance", "segment_distance_gradient"]
+__all__ = ["SegmentDistance", "nearest_piece", "segment_distance", "segment_distance_gradient"]
 
 Array = NDArray[np.float64]
 
@@ -202,3 +202,49 @@ def segment_distance_gradient(
     idx = np.asarray(piece, dtype=np.int64)
     value, ga, gb = _evaluate(a, b, _components(pieces, idx), True)
     return SegmentDistance(value[:, 0], ga[:, 0], gb[:, 0])  # type: ignore[index]
+
+
+def nearest_piece(
+    a: ArrayLike, b: ArrayLike, pieces: ConvexPieces, cutoff: float = np.inf
+) -> tuple[Array, NDArray[np.int64]]:
+    """For each segment (a, b: (S, 2) [m]) the least signed distance to any piece, capped at
+    ``cutoff`` [m], and that piece's index (-1 where capped).
+
+    Only pairs that can come within the cutoff are computed exactly: a pair is skipped when
+    the distance from the piece's bounding circle to the segment, a lower bound of their
+    distance, is already at least the cutoff. ``min(true distance, cutoff)`` is continuous,
+    so an influence distance of this kind leaves a constraint exact where it can be active.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    S = len(a)
+    value = np.full(S, float(cutoff))
+    which = np.full(S, -1, dtype=np.int64)
+    if pieces.count == 0 or S == 0:
+        return value, which
+    if np.isinf(cutoff):
+        seg, piece = np.repeat(np.arange(S), pieces.count), np.tile(np.arange(pieces.count), S)
+    else:
+        c, r = pieces.centers, pieces.radii  # (P, 2), (P,)
+        d = b - a
+        dd = np.sum(d * d, axis=1)
+        u = np.clip(
+            np.einsum("spc,sc->sp", c[None] - a[:, None], d) / np.where(dd > 0, dd, 1.0)[:, None],
+            0.0,
+            1.0,
+        )
+        foot = a[:, None] + u[..., None] * d[:, None]
+        lower = np.sqrt(np.sum((c[None] - foot) ** 2, axis=2)) - r[None]
+        seg, piece = np.nonzero(lower < cutoff)
+    if len(seg) == 0:
+        return value, which
+    sd, _, _ = _evaluate(a[seg], b[seg], _components(pieces, piece), False)
+    sd = sd[:, 0]
+    # Least per segment: sort the candidates by (segment, distance), keep each segment's first.
+    order = np.lexsort((sd, seg))
+    seg, piece, sd = seg[order], piece[order], sd[order]
+    first = np.r_[True, seg[1:] != seg[:-1]]
+    keep = first & (sd < cutoff)
+    value[seg[keep]] = sd[keep]
+    which[seg[keep]] = piece[keep]
+    return value, which
