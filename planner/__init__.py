@@ -33,7 +33,7 @@ from .kinematics import (
 )
 from .options import PlannerOptions
 from .paths import ArcPath, LinePath, Path, PolylinePath
-from .plan import initial_guesses, plan
+from .planning import initial_guesses, plan
 from .result import PlanResult, StartReport
 from .scenario import load_scenario, parse_scenario
 from .scenario_model import Scenario

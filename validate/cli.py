@@ -88,6 +88,139 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0 if result.success else 1
 
 
+def _tolerances(items: Sequence[str]) -> dict[str, float]:
+    from .validation import DEFAULT_TOLERANCES
+
+    out = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or name not in DEFAULT_TOLERANCES:
+            raise _UsageError(
+                f"--tolerance {item!r}: expected NAME=VALUE with NAME one of "
+                f"{', '.join(DEFAULT_TOLERANCES)}"
+            )
+        try:
+            x = float(value)
+        except ValueError:
+            raise _UsageError(f"--tolerance {item!r}: {value!r} is not a number") from None
+        if not x >= 0 or x == float("inf"):
+            raise _UsageError(f"--tolerance {item!r}: must be a finite number >= 0")
+        out[name] = x
+    return out
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from planner import load_scenario, load_trajectory
+
+    from .pipeline import write_report
+    from .progress import clear_line, progress_printer
+    from .recording import record
+    from .validation import validate
+
+    tolerances = _tolerances(args.tolerance)
+    scenario = load_scenario(args.scenario)
+    trajectory = load_trajectory(args.trajectory)
+    report = validate(scenario, trajectory, tolerances, progress=progress_printer())
+    clear_line()
+    print(f"{scenario.name}: {args.trajectory} checked in MuJoCo {_mujoco_version()}")
+    _print_rows(report.summary_rows())
+    if args.report is not None:
+        write_report(report, args.report)
+        print(f"  wrote {args.report}")
+    if args.rrd is not None:
+        record(report, args.rrd)
+        print(f"  wrote {args.rrd}")
+    return 0 if report.passed else 1
+
+
+def _mujoco_version() -> str:
+    import mujoco
+
+    return mujoco.__version__
+
+
+def _run_rows(run) -> list[tuple[str, str]]:
+    r, rep = run.plan, run.report
+    torque = max(rep.check("torque.samples").measured, rep.check("torque.dense").measured)
+    rows = r.summary_rows()
+    rows += [
+        ("torque vs MuJoCo", f"{torque:.2g} relative (mj_inverse, samples and dense grid)"),
+        (
+            "forward simulation",
+            f"tracking {rep.check('forward.tracking').measured:.2g} rad, "
+            f"feedback {rep.check('forward.feedback').measured:.2g} of "
+            f"feed-forward",
+        ),
+    ]
+    if rep.check("contacts") is not None:
+        c = rep.check("contacts")
+        rows.append(
+            ("MuJoCo contacts", f"{int(c.measured)}" + (f" ({c.where})" if c.where else ""))
+        )
+    failed = [c.name for c in rep.failed]
+    rows.append(("validation", "passed" if not failed else "FAILED: " + ", ".join(failed)))
+    rows.append(("verdict", run.verdict))
+    rows.append(("files", f"{run.trajectory_path}, {run.report_path}, {run.recording_path}"))
+    return rows
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from planner import load_scenario
+
+    from .pipeline import run_scenario
+    from .progress import clear_line, progress_printer
+
+    scenario = load_scenario(args.scenario)
+    run = run_scenario(scenario, args.out, progress=progress_printer(), recording_path=args.rrd)
+    clear_line()
+    print(
+        f"{scenario.name}: {scenario.task.describe()}, {scenario.duration:g} s, "
+        f"{scenario.arm.n} joints, {scenario.options.basis} basis"
+    )
+    _print_rows(_run_rows(run))
+    return 0 if run.ok else 1
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from planner import load_scenario
+
+    from .pipeline import run_scenario
+    from .progress import clear_line, progress_printer
+
+    files = sorted(Path(args.scenarios).glob("paper_*.toml"))
+    if not files:
+        raise _UsageError(f"demo: no paper_*.toml scenarios in {args.scenarios}")
+    show = progress_printer()
+    rows = []
+    ok = True
+    for i, f in enumerate(files):
+        scenario = load_scenario(f)
+        step = (lambda m, i=i: show(f"[{i + 1}/{len(files)}] {m}")) if show else None
+        run = run_scenario(scenario, args.out, progress=step)
+        rep = run.report
+        torque = max(rep.check("torque.samples").measured, rep.check("torque.dense").measured)
+        contacts = rep.check("contacts")
+        rows.append(
+            (
+                scenario.name,
+                f"{run.plan.objective:.4g} {run.plan.unit}",
+                f"{run.plan.wall_time * 1e3:.0f} ms",
+                f"{torque:.1e}",
+                "-" if contacts is None else f"{int(contacts.measured)}",
+                f"{rep.check('forward.tracking').measured:.1e} rad",
+                run.verdict,
+            )
+        )
+        ok &= run.ok
+    clear_line()
+    head = ("case", "objective", "solve", "torque vs MuJoCo", "contacts", "tracking", "verdict")
+    widths = [max(len(str(r[k])) for r in [head, *rows]) for k in range(len(head))]
+    for r in [head, *rows]:
+        print("  ".join(str(x).ljust(w) for x, w in zip(r, widths, strict=True)).rstrip())
+    print(f"recordings in {args.out}/ (open one with: rerun {args.out}/{rows[0][0]}.rrd)")
+    return 0 if ok else 1
+
+
 def _parser() -> argparse.ArgumentParser:
     from importlib.metadata import version
 
@@ -103,6 +236,43 @@ def _parser() -> argparse.ArgumentParser:
     p_plan.add_argument("scenario", type=Path, help="the scenario .toml file")
     p_plan.add_argument("-o", "--output", type=Path, help="write the trajectory (.npz) here")
     p_plan.set_defaults(run=_cmd_plan)
+    v = sub.add_parser("validate", help="replay a trajectory in MuJoCo and check it")
+    v.add_argument("scenario", type=Path, help="the scenario .toml file")
+    v.add_argument("trajectory", type=Path, help="the trajectory .npz file")
+    v.add_argument("--report", type=Path, help="write the report (.json) here")
+    v.add_argument("--rrd", type=Path, help="write a Rerun recording (.rrd) here")
+    v.add_argument(
+        "--tolerance",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a check's tolerance (repeatable), e.g. torque.dense=1e-8",
+    )
+    v.set_defaults(run=_cmd_validate)
+    r = sub.add_parser("run", help="plan, validate and record a scenario")
+    r.add_argument("scenario", type=Path, help="the scenario .toml file")
+    r.add_argument(
+        "--out",
+        type=Path,
+        default=Path("recordings"),
+        help="folder for NAME.npz, NAME.json and NAME.rrd (default: recordings)",
+    )
+    r.add_argument("--rrd", type=Path, help="write the recording here instead")
+    r.set_defaults(run=_cmd_run)
+    d = sub.add_parser("demo", help="run every scenarios/paper_*.toml and tabulate them")
+    d.add_argument(
+        "--scenarios",
+        type=Path,
+        default=Path("scenarios"),
+        help="where the paper scenarios are (default: scenarios)",
+    )
+    d.add_argument(
+        "--out",
+        type=Path,
+        default=Path("recordings"),
+        help="where to write their files (default: recordings)",
+    )
+    d.set_defaults(run=_cmd_demo)
     m = sub.add_parser(
         "model",
         help="write the MJCF model of a scenario's scene (arm and "

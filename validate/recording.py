@@ -1,0 +1,342 @@
+"""Rerun recordings of a validated plan: the arm moving among its obstacles, the planned and
+simulated tip paths, contact markers, and time-series plots of every joint, with a blueprint
+that opens them side by side.
+
+Entities (timeline ``time``, seconds):
+
+* ``world/...`` -- the arm's plane in metres, y up (a transform flips the 2-D view's
+  downward y): ``world/obstacles/<name>``, ``world/goal`` or ``world/path`` (static),
+  ``world/tip/planned`` and ``world/tip/simulated`` (static paths), ``world/arm/links``,
+  ``world/arm/joints``, ``world/arm/tip`` (at every sample), ``world/contacts`` (where
+  MuJoCo reports arm-obstacle contacts);
+* ``plots/q/joint<i>``, ``plots/qd/...``, ``plots/qdd/...`` [rad, rad/s, rad/s^2];
+  ``plots/tau/joint<i>/planned`` and ``.../mujoco`` [N m]; ``plots/power/joint<i>`` and
+  ``plots/power/total`` [W]; ``plots/clearance/link<i>`` [m] (with obstacles);
+* ``summary`` -- the validation report as a Markdown document.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from planner import joint_positions
+from planner.fileio import atomic_path
+
+from .validation import ValidationReport
+
+__all__ = ["blueprint", "record", "summary_markdown"]
+
+_JOINT_COLORS = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+]
+
+
+def _color(i: int) -> tuple[int, int, int]:
+    return _JOINT_COLORS[i % len(_JOINT_COLORS)]
+
+
+def _range(*arrays: np.ndarray) -> tuple[float, float]:
+    lo = min(float(np.nanmin(a)) for a in arrays)
+    hi = max(float(np.nanmax(a)) for a in arrays)
+    pad = 0.08 * (hi - lo) if hi > lo else max(1.0, abs(hi))
+    return lo - pad, hi + pad
+
+
+def blueprint(report: ValidationReport) -> rrb.Blueprint:
+    """The layout: the arm's plane with the report under it on the left, the plots in a grid
+    on the right, each framed to its data over the whole motion."""
+    sc, tr = report.scenario, report.trajectory
+    T = tr.duration
+    whole = rrb.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+        end=rrb.TimeRangeBoundary.absolute(seconds=T),
+    )
+    axis_x = rrb.TimeAxis(view_range=whole)
+
+    def plot(origin: str, name: str, *data: np.ndarray) -> rrb.TimeSeriesView:
+        return rrb.TimeSeriesView(
+            origin=origin, name=name, axis_x=axis_x, axis_y=rrb.ScalarAxis(range=_range(*data))
+        )
+
+    power = tr.qd * tr.tau
+    plots = [
+        plot("/plots/q", "q [rad]", tr.q),
+        plot("/plots/qd", "qd [rad/s]", tr.qd),
+        plot("/plots/qdd", "qdd [rad/s^2]", tr.qdd),
+        plot("/plots/tau", "torque, planned (thick) and MuJoCo [N m]", tr.tau, report.tau_mujoco),
+        plot("/plots/power", "power per joint and total [W]", power, power.sum(axis=1)),
+    ]
+    if report.clearance is not None:
+        plots.append(
+            plot(
+                "/plots/clearance",
+                "clearance per link [m]",
+                report.clearance,
+                np.array([sc.options.margin]),
+            )
+        )
+    # Frame what moves and what it moves among, square, with a margin; the view's frame is
+    # the root's (y down) and the world below it is flipped to y up.
+    pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
+    pts += [o.vertices for o in sc.obstacles]
+    task = sc.task
+    if getattr(task, "path", None) is not None:
+        pts.append(task.path.samples(100))
+    elif getattr(task, "goal", None) is not None:
+        pts.append(np.asarray(task.goal)[None])
+    allp = np.vstack(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    c, half = 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 2 * sc.arm.link_radius
+    bounds = rrb.VisualBounds2D(
+        x_range=(c[0] - half, c[0] + half), y_range=(-(c[1] + half), -(c[1] - half))
+    )
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial2DView(
+                    origin="/",
+                    contents=["/world/**"],
+                    name="arm (x right, y up) [m]",
+                    visual_bounds=bounds,
+                ),
+                rrb.TextDocumentView(origin="/summary", name="validation"),
+                row_shares=[3, 2],
+            ),
+            rrb.Grid(*plots, grid_columns=2),
+            column_shares=[2, 3],
+        ),
+        rrb.TimePanel(state="collapsed"),
+        collapse_panels=True,
+    )
+
+
+def summary_markdown(report: ValidationReport) -> str:
+    sc, tr = report.scenario, report.trajectory
+    lines = [
+        f"# {sc.name}: {'passed' if report.passed else 'FAILED'}",
+        "",
+        f"{sc.task.describe()}, {sc.duration:g} s, {sc.arm.n} joints, {tr.basis} basis, "
+        f"objective {tr.objective} = {tr.objective_value:.6g}",
+        "",
+        f"Plan: {'success' if tr.success else 'FAILED'} ({tr.message})",
+        "",
+        "| check | measured | tolerance | |",
+        "| --- | --- | --- | --- |",
+    ]
+    for c in report.checks:
+        where = f" ({c.where})" if c.where else ""
+        lines.append(
+            f"| {c.name} | {c.measured:.3g} {c.unit}{where} | {c.tolerance:.3g} | "
+            f"{'ok' if c.passed else '**FAILED**'} |"
+        )
+    e = report.energy
+    lines += [
+        "",
+        f"Work: plan {e['plan_work']:.6g} J, simulation {e['sim_work']:.6g} J "
+        f"(absolute {e['plan_abs_work']:.6g} J).",
+    ]
+    return "\n".join(lines)
+
+
+def record(report: ValidationReport, path: str | os.PathLike[str]) -> Path:
+    """Write the recording of ``report`` to ``path`` (.rrd), atomically."""
+    sc = report.scenario
+    out = Path(path)
+    with atomic_path(out, suffix=".rrd") as tmp:
+        rec = rr.RecordingStream("armplan", recording_id=f"armplan-{sc.name}")
+        rec.save(tmp, default_blueprint=blueprint(report))
+        _log_static(rec, report)
+        _log_motion(rec, report)
+        _log_plots(rec, report)
+        rec.flush()
+        rec.disconnect()
+    return out
+
+
+def _closed(v: np.ndarray) -> np.ndarray:
+    return np.vstack([v, v[:1]])
+
+
+def _log_static(rec: rr.RecordingStream, report: ValidationReport) -> None:
+    sc, tr, sim = report.scenario, report.trajectory, report.simulation
+    r = max(sc.arm.link_radius, 0.002 * sc.arm.reach)
+    # Flip y so the plane reads with y up in the 2-D view.
+    rec.log("world", rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
+    for o in sc.obstacles:
+        rec.log(
+            f"world/obstacles/{_entity(o.name)}",
+            rr.LineStrips2D(
+                [_closed(p) for p in o.pieces],
+                colors=[(170, 170, 170)],
+                radii=[0.15 * r],
+                draw_order=1.0,
+            ),
+            static=True,
+        )
+        rec.log(
+            f"world/obstacles/{_entity(o.name)}/outline",
+            rr.LineStrips2D(
+                [_closed(o.vertices)],
+                colors=[(90, 90, 90)],
+                radii=[0.4 * r],
+                labels=[o.name],
+                draw_order=2.0,
+            ),
+            static=True,
+        )
+    task = sc.task
+    if getattr(task, "path", None) is not None:
+        rec.log(
+            "world/path",
+            rr.LineStrips2D(
+                [task.path.samples(400)], colors=[(0, 160, 0)], radii=[0.5 * r], labels=["path"]
+            ),
+            static=True,
+        )
+    elif getattr(task, "goal", None) is not None:
+        rec.log(
+            "world/goal",
+            rr.Points2D([task.goal], colors=[(0, 160, 0)], radii=[2 * r], labels=["goal"]),
+            static=True,
+        )
+    td = report.dense_t
+    q, _, _ = tr.evaluate(td)
+    tip = joint_positions(sc.arm, q)[:, -1]
+    rec.log(
+        "world/tip/planned",
+        rr.LineStrips2D([tip], colors=[(30, 90, 200)], radii=[0.35 * r]),
+        static=True,
+    )
+    rec.log(
+        "world/tip/simulated",
+        rr.LineStrips2D([sim.tip], colors=[(230, 120, 20)], radii=[0.2 * r]),
+        static=True,
+    )
+    rec.log(
+        "summary",
+        rr.TextDocument(summary_markdown(report), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
+
+
+def _log_motion(rec: rr.RecordingStream, report: ValidationReport) -> None:
+    sc, tr = report.scenario, report.trajectory
+    r = max(sc.arm.link_radius, 0.002 * sc.arm.reach)
+    P = joint_positions(sc.arm, tr.q)  # (N, n + 1, 2)
+    link_colors = [_color(i) for i in range(sc.arm.n)]
+    for k, t in enumerate(tr.t):
+        rec.set_time("time", duration=float(t))
+        segments = [P[k, i : i + 2] for i in range(sc.arm.n)]
+        rec.log(
+            "world/arm/links",
+            rr.LineStrips2D(
+                segments, colors=link_colors, radii=[sc.arm.link_radius or r], draw_order=10.0
+            ),
+        )
+        rec.log(
+            "world/arm/joints",
+            rr.Points2D(P[k, :-1], colors=[(20, 20, 20)], radii=[1.2 * r], draw_order=11.0),
+        )
+        rec.log(
+            "world/arm/tip",
+            rr.Points2D(P[k, -1:], colors=[(30, 90, 200)], radii=[1.2 * r], draw_order=11.0),
+        )
+    if report.contacts:
+        td = report.dense_t
+        q, _, _ = tr.evaluate(np.array([c.time for c in report.contacts]))
+        Pc = joint_positions(sc.arm, q)
+        by_time: dict[float, list[np.ndarray]] = {}
+        for c, p in zip(report.contacts, Pc, strict=True):
+            by_time.setdefault(c.time, []).append(0.5 * (p[c.link] + p[c.link + 1]))
+        del td
+        for t, pts in sorted(by_time.items()):
+            rec.set_time("time", duration=t)
+            rec.log(
+                "world/contacts",
+                rr.Points2D(
+                    pts,
+                    colors=[(220, 0, 0)],
+                    radii=[1.5 * r],
+                    labels=["contact"] * len(pts),
+                    draw_order=12.0,
+                ),
+            )
+
+
+def _series(
+    rec: rr.RecordingStream,
+    entity: str,
+    t: np.ndarray,
+    values: np.ndarray,
+    name: str,
+    color: tuple[int, int, int],
+    width: float = 1.5,
+) -> None:
+    rec.log(entity, rr.SeriesLines(names=[name], colors=[color], widths=[width]), static=True)
+    rec.send_columns(
+        entity,
+        indexes=[rr.TimeColumn("time", duration=t)],
+        columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)),
+    )
+
+
+def _log_plots(rec: rr.RecordingStream, report: ValidationReport) -> None:
+    sc, tr = report.scenario, report.trajectory
+    t = tr.t
+    for j in range(sc.arm.n):
+        c = _color(j)
+        _series(rec, f"plots/q/joint{j + 1}", t, tr.q[:, j], f"q{j + 1}", c)
+        _series(rec, f"plots/qd/joint{j + 1}", t, tr.qd[:, j], f"qd{j + 1}", c)
+        _series(rec, f"plots/qdd/joint{j + 1}", t, tr.qdd[:, j], f"qdd{j + 1}", c)
+        _series(
+            rec, f"plots/tau/joint{j + 1}/planned", t, tr.tau[:, j], f"tau{j + 1} planned", c, 3.0
+        )
+        light = tuple(int(0.5 * x + 127) for x in c)
+        _series(
+            rec,
+            f"plots/tau/joint{j + 1}/mujoco",
+            t,
+            report.tau_mujoco[:, j],
+            f"tau{j + 1} MuJoCo",
+            light,
+            1.0,
+        )  # type: ignore[arg-type]
+        _series(rec, f"plots/power/joint{j + 1}", t, tr.qd[:, j] * tr.tau[:, j], f"P{j + 1}", c)
+    _series(rec, "plots/power/total", t, np.sum(tr.qd * tr.tau, axis=1), "total", (0, 0, 0), 2.5)
+    if report.clearance is not None:
+        for i in range(sc.arm.n):
+            _series(
+                rec,
+                f"plots/clearance/link{i + 1}",
+                report.dense_t,
+                report.clearance[:, i],
+                f"link {i + 1}",
+                _color(i),
+            )
+        _series(
+            rec,
+            "plots/clearance/required",
+            report.dense_t,
+            np.full(len(report.dense_t), sc.options.margin),
+            "required",
+            (220, 0, 0),
+            1.0,
+        )
+
+
+def _entity(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in name) or "obstacle"
