@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .arm import PlanarArm
-from .kinematics import com_positions, joint_array
+from .kinematics import com_positions, joint_array, lower_ones
 
 __all__ = [
     "DynamicsDerivatives",
@@ -77,21 +77,13 @@ class DynamicsDerivatives(NamedTuple):
     mass: Array
 
 
-@lru_cache(maxsize=64)
-def _lower_ones(n: int) -> Array:
-    """S, lower-triangular ones: ``phi = q @ S'`` and ``x @ S`` is a reverse cumsum."""
-    S = np.tril(np.ones((n, n)))
-    S.flags.writeable = False
-    return S
-
-
 def _congruence(X: Array) -> Array:
     """``S' X S`` over the last two axes, as one 2-D matrix multiply over all samples (a
     stacked ``S' @ X @ S`` would loop over the small matrices in Python-sized steps): up to
     n = 16 with ``kron(S, S)`` on the flattened matrices (row-major
     ``vec(S' X S) = vec(X) (S (x) S)``), beyond that in two passes of ``@ S``."""
     n = X.shape[-1]
-    S = _lower_ones(n)
+    S = lower_ones(n)
     if n <= 16:
         return (np.ascontiguousarray(X).reshape(-1, n * n) @ _kron_lower(n)).reshape(X.shape)
     Y = (np.ascontiguousarray(X).reshape(-1, n) @ S).reshape(X.shape)
@@ -101,7 +93,7 @@ def _congruence(X: Array) -> Array:
 
 @lru_cache(maxsize=16)
 def _kron_lower(n: int) -> Array:
-    K = np.kron(_lower_ones(n), _lower_ones(n))
+    K = np.kron(lower_ones(n), lower_ones(n))
     K.flags.writeable = False
     return K
 
@@ -117,7 +109,7 @@ class DynamicsEvaluation:
     """
 
     def __init__(self, arm: PlanarArm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> None:
-        S = _lower_ones(arm.n)
+        S = lower_ones(arm.n)
         self.arm = arm
         phi = joint_array(arm, q) @ S.T
         self.omega = joint_array(arm, qd, "qd") @ S.T
@@ -144,7 +136,7 @@ class DynamicsEvaluation:
     @cached_property
     def tau(self) -> Array:
         """(..., n) joint torques [N m]."""
-        return self.Q @ _lower_ones(self.arm.n)
+        return self.Q @ lower_ones(self.arm.n)
 
     def vjp(self, lam: ArrayLike) -> tuple[Array, Array, Array]:
         """Vector-Jacobian products of the torque: for weights ``lam`` (..., n) [1/(N m)],
@@ -153,7 +145,7 @@ class DynamicsEvaluation:
         With ``mu = S lam``: ``d/dq = (mu*diag + (mu'A)*alpha - (mu'B)*omega^2) S``,
         ``d/dqd = (2 (mu'A) * omega) S`` and ``d/dqdd = (mu'B + I*mu) S``.
         """
-        S = _lower_ones(self.arm.n)
+        S = lower_ones(self.arm.n)
         mu = np.asarray(lam, dtype=float) @ S.T
         c, s, W = self.c, self.s, self.arm.coupling
         Wc, Ws = (mu * c) @ W, (mu * s) @ W
@@ -196,7 +188,7 @@ def _outer_indices(n: int) -> tuple[Array, Array]:
 
 def _pair_matrices(arm: PlanarArm, q: ArrayLike) -> tuple[Array, Array]:
     """(B, A), each (..., n, n): ``W_jk cos(phi_j - phi_k)`` and ``W_jk sin(phi_j - phi_k)``."""
-    phi = joint_array(arm, q) @ _lower_ones(arm.n).T
+    phi = joint_array(arm, q) @ lower_ones(arm.n).T
     c, s = np.cos(phi), np.sin(phi)
     cj, ck, sj, sk = c[..., :, None], c[..., None, :], s[..., :, None], s[..., None, :]
     return arm.coupling * (cj * ck + sj * sk), arm.coupling * (sj * ck - cj * sk)
@@ -210,7 +202,7 @@ def mass_matrix(arm: PlanarArm, q: ArrayLike) -> Array:
 
 def gravity_torque(arm: PlanarArm, q: ArrayLike) -> Array:
     """(..., n) G(q) = dV/dq [N m], the torque that holds the arm still against gravity."""
-    S = _lower_ones(arm.n)
+    S = lower_ones(arm.n)
     return (arm.gravity * arm.gravity_weights * np.cos(joint_array(arm, q) @ S.T)) @ S
 
 
@@ -263,7 +255,7 @@ def inverse_dynamics_derivatives(
 def kinetic_energy(arm: PlanarArm, q: ArrayLike, qd: ArrayLike) -> Array:
     """(...) kinetic energy ``1/2 qd' M(q) qd`` [J]."""
     B, _ = _pair_matrices(arm, q)
-    omega = joint_array(arm, qd, "qd") @ _lower_ones(arm.n).T
+    omega = joint_array(arm, qd, "qd") @ lower_ones(arm.n).T
     return 0.5 * (
         np.einsum("...j,...jk,...k->...", omega, B, omega)
         + np.sum(arm.inertias * omega * omega, axis=-1)

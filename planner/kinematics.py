@@ -79,7 +79,7 @@ def tip_from_trig(arm: PlanarArm, c: Array, s: Array) -> tuple[Array, Array]:
     """(tip (..., 2), Jacobian (..., 2, n)) from the cosines and sines of the absolute link
     angles, (..., n) each (for callers that have them already)."""
     lc, ls = c * arm.lengths, s * arm.lengths
-    S = _upper_ones(arm.n)
+    S = lower_ones(arm.n)
     tip = arm.base + np.stack([lc.sum(axis=-1), ls.sum(axis=-1)], axis=-1)
     return tip, np.stack([-ls @ S, lc @ S], axis=-2)
 
@@ -93,7 +93,7 @@ def tip_jacobian(arm: PlanarArm, q: ArrayLike) -> Array:
     """(..., 2, n) Jacobian of the tip position: ``J[:, a] = sum_{k >= a} l_k u'(phi_k)``
     [m/rad]."""
     phi = absolute_angles(arm, q)
-    S = _upper_ones(arm.n)
+    S = lower_ones(arm.n)
     return np.stack([(-np.sin(phi) * arm.lengths) @ S, (np.cos(phi) * arm.lengths) @ S], axis=-2)
 
 
@@ -125,8 +125,9 @@ def point_jacobians(arm: PlanarArm, q: ArrayLike) -> Array:
 
 
 @lru_cache(maxsize=64)
-def _upper_ones(n: int) -> Array:
-    """(n, n) with ones where row >= column: ``x @ S`` sums x over k >= a."""
+def lower_ones(n: int) -> Array:
+    """S, (n, n) lower-triangular ones, read-only: ``phi = q @ S'`` (absolute angles) and
+    ``x @ S`` sums x over k >= a (a reverse cumulative sum)."""
     S = np.tril(np.ones((n, n)))
     S.flags.writeable = False
     return S

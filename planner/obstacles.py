@@ -199,8 +199,9 @@ class ObstacleSet:
         """(..., n) clearance [m] of each link from the nearest obstacle, capped at
         ``cutoff`` (pieces that cannot come within it are skipped: cheap in clutter)."""
         a, b, shape = self._segments(arm, q)
-        d, _ = nearest_piece(a, b, self.pieces, cutoff + arm.link_radius)
-        return d.reshape(shape) - arm.link_radius
+        d, which = nearest_piece(a, b, self.pieces, cutoff + arm.link_radius)
+        # Capped entries read the cutoff exactly (not cutoff + r - r, which rounds below it).
+        return np.where(which < 0, cutoff, d - arm.link_radius).reshape(shape)
 
     def crossings(self, arm: PlanarArm, q: ArrayLike) -> NDArray[np.bool_]:
         """(..., n, O) the exact test: whether each link segment meets each polygon."""

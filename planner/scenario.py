@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from ._checks import real_number
 from .arm import JointLimits, PlanarArm
 from .errors import ArmError, ScenarioError
 from .kinematics import tip_position
@@ -149,13 +150,7 @@ def _number(
     allowed: str = "",
     allow_inf: bool = False,
 ) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ScenarioError(f"{key} must be a number, got {_fmt(v)}")
-    x = float(v)
-    if math.isnan(x):
-        raise ScenarioError(f"{key} must be a number, got nan")
-    if math.isinf(x) and not allow_inf:
-        raise ScenarioError(f"{key} must be finite, got {_fmt(x)}")
+    x = real_number(v, key, ScenarioError, allow_inf=allow_inf)
     if check is not None and not check(x):
         raise ScenarioError(f"{key} must be {allowed}, got {_fmt(x)}")
     return x

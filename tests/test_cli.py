@@ -76,3 +76,37 @@ def test_missing_file_and_bad_arguments_exit_2(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     r = run("frobnicate")
     assert r.returncode == 2
+
+
+def test_every_kind_of_bad_scenario_exits_2_naming_the_key(tmp_path, capsys):
+    """The loader's refusals (see test_scenario.py) reach the command line as exit 2 with
+    the key in a one-line message."""
+    from test_scenario import GOOD, PATH, with_
+
+    from validate.cli import main
+
+    cases = [
+        (GOOD, "arm.masses", [1.0, -1.0, 1.0], "arm.masses[1] must be > 0, got -1.0"),
+        (GOOD, "arm.lenghts", [0.4, 0.3, 0.2], "unknown key 'lenghts' in [arm]"),
+        (GOOD, "planner.objective", "speed", "planner.objective must be one of"),
+        (GOOD, "planner.basis", "spline", "planner.basis must be one of"),
+        (GOOD, "task.goal", [2.0, 0.0], "task.goal is out of reach"),
+        (GOOD, "task.q_start", [0.1, 0.5], "task.q_start must have 3 entries"),
+        (GOOD, "arm.limits.q_min", [-3.0, 4.0, -3.0], "arm.limits.q_min[1] must be <"),
+        (GOOD, "duration", float("nan"), "duration must be a number, got nan"),
+        (GOOD, "arm.gravity", float("inf"), "arm.gravity must be finite, got inf"),
+        (PATH, "task.path", {"type": "curve"}, "task.path.type must be one of"),
+        (
+            PATH,
+            "task.path",
+            {"type": "line", "start": [0.5, 0.2], "end": [1.5, 0.2]},
+            "task.path leaves the workspace",
+        ),
+        (PATH, "task.q_start", [0.0, 0.0, 0.0], "task.q_start is not on the path"),
+    ]
+    for i, (base, key, value, message) in enumerate(cases):
+        f = tmp_path / f"bad{i}.toml"
+        f.write_text(toml_dumps(with_(base, key, value)))
+        assert main(["plan", str(f)]) == 2, key
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1, (key, err)

@@ -127,3 +127,11 @@ def test_same_scenario_same_trajectory_bit_for_bit(tmp_path):
     a.save(tmp_path / "a.npz")
     b.save(tmp_path / "b.npz")
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+
+
+def test_nan_never_passes_a_check():
+    from planner import Check
+
+    assert not Check("x", float("nan"), 1.0, "").passed
+    assert not Check("x", float("inf"), 1.0, "").passed
+    assert Check("x", 1.0, 1.0, "").passed

@@ -110,7 +110,7 @@ def test_good_scenarios_load():
         ("arm", DELETE, "arm is required"),
         ("duration", DELETE, "duration is required"),
         ("duration", 0.0, "duration must be > 0 [s], got 0.0"),
-        ("duration", "2 s", "duration must be a number, got '2 s'"),
+        ("duration", "2 s", "duration must be a number, got str '2 s'"),
         ("task.type", "wave", "task.type must be one of 'point_to_point', 'path', got 'wave'"),
         ("task.q_start", [0.1, 0.5], "task.q_start must have 3 entries, got 2"),
         ("task.q_start", [0.1, 3.5, 0.5], "task.q_start[1] = 3.5 is outside the joint limits"),

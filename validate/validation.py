@@ -7,7 +7,7 @@ Checks (names as in the report; each tolerance has a default and can be set):
   there (relative to max(1, |value|)).
 * ``torque.samples`` -- the file's torques against ``mj_inverse`` at the file's states;
   ``torque.dense`` -- the planner's torques on a grid ten times denser against ``mj_inverse``
-  (both relative to max(1, max |tau|)).
+  (both the largest error relative to max(1, max |tau|); the absolute one is in ``where``).
 * ``forward.tracking`` -- the largest joint error of the forward simulation [rad];
   ``forward.feedback`` -- RMS feedback torque over RMS feed-forward torque.
 * ``energy`` -- mechanical work of the actuators in the simulation against the plan's
@@ -188,10 +188,12 @@ def _relative(a: Array, b: Array) -> float:
     return err / scale
 
 
-def _where(t: Array, diff: Array) -> str:
+def _where(t: Array, diff: Array, unit: str | None = None) -> str:
+    """Where |diff| (N, n) is largest; with ``unit``, also how large it is there."""
     e = np.where(np.isnan(diff), np.inf, np.abs(diff))
     i, j = np.unravel_index(int(np.argmax(e)), e.shape)
-    return f"t = {t[i]:.4g} s, joint {j + 1}"
+    size = f" ({e[i, j]:.2g} {unit})" if unit else ""
+    return f"t = {t[i]:.4g} s, joint {j + 1}{size}"
 
 
 def _scenario_differences(given: Scenario, text: str) -> list[str]:
@@ -273,7 +275,7 @@ def validate(
             _relative(trajectory.tau, tau_mj),
             tol["torque.samples"],
             "",
-            _where(t, trajectory.tau - tau_mj),
+            _where(t, trajectory.tau - tau_mj, "N m"),
         )
     )
     td = dense_times(T, len(t), opts.dense_factor)
@@ -287,7 +289,7 @@ def validate(
             _relative(tauD, tauD_mj),
             tol["torque.dense"],
             "",
-            _where(td, tauD - tauD_mj),
+            _where(td, tauD - tauD_mj, "N m"),
         )
     )
     # Forward simulation.
