@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import statistics
 import time
+import tracemalloc
 from collections.abc import Callable
 
 
@@ -30,3 +31,20 @@ def fmt_time(seconds: float) -> str:
     if seconds < 1.0:
         return f"{seconds * 1e3:8.2f} ms"
     return f"{seconds:8.2f} s "
+
+
+def peak_memory(fn: Callable[[], object]) -> int:
+    """Peak bytes allocated through Python's allocators (numpy's included) during one call
+    of ``fn`` (memory MuJoCo allocates in C is not seen)."""
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def fmt_bytes(n: int) -> str:
+    if n < 2**20:
+        return f"{n / 2**10:7.1f} KiB"
+    return f"{n / 2**20:7.1f} MiB"

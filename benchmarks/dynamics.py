@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import fmt_time, median_time
+from _timing import fmt_bytes, fmt_time, median_time, peak_memory
 
 from planner import PlanarArm, inverse_dynamics, inverse_dynamics_derivatives
 from validate import MujocoInverse
@@ -36,7 +36,7 @@ def main() -> None:
     print(
         f"{'n':>3} {'N':>6} | {'planner tau':>11} | {'tau + derivs':>12} | "
         f"{'mj_inverse loop':>15} | {'mjd_inverseFD loop':>18} | {'tau speed-up':>12} | "
-        f"{'derivs speed-up':>15}"
+        f"{'derivs speed-up':>15} | {'derivs peak memory':>18}"
     )
     for n in (3, 10):
         arm = arm_of(n)
@@ -55,10 +55,11 @@ def main() -> None:
                 repeats=repeats,
                 min_time=0.01 if N > 1000 else 0.05,
             )
+            mem = peak_memory(partial(inverse_dynamics_derivatives, arm, *states))
             print(
                 f"{n:>3} {N:>6} | {fmt_time(t_tau):>11} | {fmt_time(t_der):>12} | "
                 f"{fmt_time(t_mj):>15} | {fmt_time(t_fd):>18} | {t_mj / t_tau:>11.1f}x | "
-                f"{t_mj / t_der:>14.1f}x"
+                f"{t_mj / t_der:>14.1f}x | {fmt_bytes(mem):>18}"
             )
 
 

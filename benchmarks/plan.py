@@ -25,6 +25,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import fmt_bytes, peak_memory
 
 from planner import (
     JointLimits,
@@ -185,25 +186,33 @@ def main() -> None:
 
 
 def b1_table(repeats: int) -> None:
-    rows = []
-    for label, scenario in (
-        ("armplan, default (4 starts)", b1()),
-        ("armplan, 1 start", b1(starts=1)),
-    ):
-        t, r = median_wall(lambda s=scenario: plan(s), repeats)
-        rows.append((label, t, r.iterations, r.objective, r.success))
     base = Baseline()
-    tb, rb = median_wall(base.solve, max(5, repeats // 3))
-    rows.append(("SLSQP + finite differences + mj_inverse", tb, rb.nit, rb.fun, rb.success))
+    cases = [
+        ("armplan, default (4 starts)", lambda: plan(b1())),
+        ("armplan, 1 start", lambda: plan(b1(starts=1))),
+        ("SLSQP + finite differences + mj_inverse", base.solve),
+    ]
+    rows = []
+    for label, fn in cases:
+        runs = repeats if label.startswith("armplan") else max(5, repeats // 3)
+        t, r = median_wall(fn, runs)
+        it, J, ok = (
+            (r.iterations, r.objective, r.success)
+            if hasattr(r, "iterations")
+            else (r.nit, r.fun, r.success)
+        )
+        rows.append((label, t, it, J, ok, peak_memory(fn)))
+    tb = rows[-1][1]
     print(f"B1 (median of >= 5 runs each; optimum J* = {J_STAR} W^2 s)")
     print(
         f"{'solver':<42} {'time':>10} {'iterations':>10} {'J [W^2 s]':>12} "
-        f"{'|J/J* - 1|':>11} {'speed-up':>9}"
+        f"{'|J/J* - 1|':>11} {'speed-up':>9} {'peak memory':>12}"
     )
-    for label, t, it, J, ok in rows:
+    for label, t, it, J, ok, mem in rows:
         print(
-            f"{label:<42} {t * 1e3:>8.2f} ms {it:>10d} {J:>12.7f} {abs(J / J_STAR - 1):>11.1e} "
-            f"{tb / t:>8.1f}x{'' if ok else '  (not converged)'}"
+            f"{label:<42} {t * 1e3:>8.2f} ms {it:>10d} {J:>12.7f} "
+            f"{abs(J / J_STAR - 1):>11.1e} {tb / t:>8.1f}x {fmt_bytes(mem):>12}"
+            f"{'' if ok else '  (not converged)'}"
         )
 
 
@@ -219,7 +228,7 @@ def obstacle_table(repeats: int) -> None:
     print(f"Obstacles (median of {max(5, repeats // 3)} runs)")
     print(
         f"{'case':<34} {'pieces':>6} {'time':>10} {'iterations':>10} {'rows':>6} "
-        f"{'clearance rows':>14} {'refinements':>11} {'result':>8}"
+        f"{'clearance rows':>14} {'refinements':>11} {'peak memory':>12} {'result':>8}"
     )
     for label, scenario in cases:
         t, r = median_wall(lambda s=scenario: plan(s), max(5, repeats // 3))
@@ -227,9 +236,11 @@ def obstacle_table(repeats: int) -> None:
         rows = r.counts["inequality rows"] + r.counts["equality rows"]
         crow = (r.nodes - 1) * scenario.arm.n if clear is not None else 0
         pieces = sum(len(o.pieces) for o in scenario.obstacles)
+        mem = peak_memory(lambda s=scenario: plan(s))
         print(
             f"{label:<34} {pieces:>6} {t * 1e3:>8.1f} ms {r.iterations:>10d} {rows:>6d} "
-            f"{crow:>14d} {r.refinements:>11d} {'ok' if r.success else 'FAILED':>8}"
+            f"{crow:>14d} {r.refinements:>11d} {fmt_bytes(mem):>12} "
+            f"{'ok' if r.success else 'FAILED':>8}"
         )
 
 

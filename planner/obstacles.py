@@ -218,21 +218,22 @@ class ObstacleSet:
         idx = np.argwhere(c < 0)
         return [Contact(float(t[i]), int(j), int(k), float(-c[i, j, k])) for i, j, k in idx]
 
-    def hull_clearance(self, arm: PlanarArm, qa: Array, qb: Array) -> Array:
+    def hull_clearance(self, arm: PlanarArm, qa: Array, qb: Array, cutoff: float = np.inf) -> Array:
         """(I, n) clearance [m] of the convex hull of each link's positions at qa and qb
         (I, n): the least signed distance of the six segments joining the four corners,
-        minus the radius; -inf where an obstacle vertex lies inside the hull (the six
-        segments would miss an obstacle held wholly inside it)."""
+        minus the radius, capped at ``cutoff``; -inf where an obstacle vertex lies inside the
+        hull (the six segments would miss an obstacle held wholly inside it)."""
         Pa, Pb = joint_positions(arm, qa), joint_positions(arm, qb)
         corners = hull_corners(Pa, Pb)  # (I, n, 4, 2)
         ends = corners[:, :, HULL_PAIRS]  # (I, n, 6, 2, 2)
-        sd = segment_distance(
+        d, which = nearest_piece(
             ends[..., 0, :].reshape(-1, 2),
             ends[..., 1, :].reshape(-1, 2),
             self.pieces,
-            gradient=False,
-        ).value
-        c = sd.reshape(*corners.shape[:2], -1).min(axis=2) - arm.link_radius
+            cutoff + arm.link_radius,
+        )
+        d = np.where(which < 0, cutoff, d - arm.link_radius)
+        c = d.reshape(*corners.shape[:2], -1).min(axis=2)
         verts = np.concatenate([o.vertices for o in self.obstacles])  # (V, 2)
         inside = _in_hull(corners, verts)  # (I, n)
         return np.where(inside, -np.inf, c)
@@ -276,7 +277,10 @@ class ObstacleSet:
             ta, tb, qa, qb = ta[live], tb[live], qa[live], qb[live]
             if not len(ta):
                 break
-            bound = self.hull_clearance(arm, qa, qb) - (tb - ta)[:, None] ** 2 / 8 * accel
+            dev = (tb - ta)[:, None] ** 2 / 8 * accel
+            # Hulls farther than this from every obstacle certify whatever their distance.
+            cut = required + float(dev.max()) + 0.01 * arm.reach
+            bound = self.hull_clearance(arm, qa, qb, cut) - dev
             bad = np.any(bound < required, axis=1)
             if (~bad).any():
                 low_bound = min(low_bound, float(bound[~bad].min()))
@@ -342,15 +346,22 @@ def hull_corners(Pa: Array, Pb: Array) -> Array:
 
 def _in_hull(corners: Array, points: Array) -> NDArray[np.bool_]:
     """(I, n) whether any of ``points`` (V, 2) lies in the convex hull of the four corners
-    (I, n, 4, 2): inside one of the four triangles they form (Caratheodory)."""
-    out = np.zeros(corners.shape[:2], dtype=bool)
-    for tri in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)):
-        p0, p1, p2 = (corners[:, :, i, None, :] for i in tri)  # (I, n, 1, 2)
-        d1, d2 = p1 - p0, p2 - p0
-        det = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
-        r = points - p0  # (I, n, V, 2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = (r[..., 0] * d2[..., 1] - r[..., 1] * d2[..., 0]) / det
-            v = (d1[..., 0] * r[..., 1] - d1[..., 1] * r[..., 0]) / det
-        out |= np.any((det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1), axis=2)
+    (I, n, 4, 2): inside one of the four triangles they form (Caratheodory). Worked in blocks
+    of intervals so the temporaries stay small."""
+    count, n = corners.shape[:2]
+    out = np.zeros((count, n), dtype=bool)
+    step = max(1, 2**18 // max(1, n * len(points)))
+    for start in range(0, count, step):
+        block = corners[start : start + step]
+        hit = np.zeros(block.shape[:2], dtype=bool)
+        for tri in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)):
+            p0, p1, p2 = (block[:, :, i, None, :] for i in tri)  # (B, n, 1, 2)
+            d1, d2 = p1 - p0, p2 - p0
+            det = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+            r = points - p0  # (B, n, V, 2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = (r[..., 0] * d2[..., 1] - r[..., 1] * d2[..., 0]) / det
+                v = (d1[..., 0] * r[..., 1] - d1[..., 1] * r[..., 0]) / det
+            hit |= np.any((det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1), axis=2)
+        out[start : start + step] = hit
     return out

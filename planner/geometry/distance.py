@@ -179,6 +179,15 @@ def _evaluate(a: Array, b: Array, pc: _Pieces, want_gradient: bool):
     return value, np.stack([gax, gay], axis=-1), np.stack([gbx, gby], axis=-1)
 
 
+#: Elements per temporary array the value-only paths work in (half a megabyte of float64).
+_BLOCK = 2**16
+
+
+def _chunk(per_item: int) -> int:
+    """Items per block so that per_item values each stay within _BLOCK."""
+    return max(1, _BLOCK // max(per_item, 1))
+
+
 def segment_distance(
     a: ArrayLike, b: ArrayLike, pieces: ConvexPieces, gradient: bool = True
 ) -> SegmentDistance:
@@ -187,6 +196,16 @@ def segment_distance(
     point (it has no axis of its own)."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
+    step = _chunk(pieces.count * pieces.vertices.shape[1])
+    if not gradient and len(a) > step:
+        # Values alone, in blocks of segments, so the temporaries stay a few megabytes.
+        value = np.concatenate(
+            [
+                _evaluate(a[i : i + step], b[i : i + step], _components(pieces), False)[0]
+                for i in range(0, len(a), step)
+            ]
+        )
+        return SegmentDistance(value, np.zeros((0, 2)), np.zeros((0, 2)))
     value, ga, gb = _evaluate(a, b, _components(pieces), gradient)
     empty = np.zeros((0, 2))
     return SegmentDistance(value, ga if ga is not None else empty, gb if gb is not None else empty)
@@ -238,8 +257,18 @@ def nearest_piece(
         seg, piece = np.nonzero(lower < cutoff)
     if len(seg) == 0:
         return value, which
-    sd, _, _ = _evaluate(a[seg], b[seg], _components(pieces, piece), False)
-    sd = sd[:, 0]
+    step = _chunk(pieces.vertices.shape[1])
+    sd = np.concatenate(
+        [
+            _evaluate(
+                a[seg[i : i + step]],
+                b[seg[i : i + step]],
+                _components(pieces, piece[i : i + step]),
+                False,
+            )[0][:, 0]
+            for i in range(0, len(seg), step)
+        ]
+    )
     # Least per segment: sort the candidates by (segment, distance), keep each segment's first.
     order = np.lexsort((sd, seg))
     seg, piece, sd = seg[order], piece[order], sd[order]
