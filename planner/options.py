@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+import math
+from dataclasses import dataclass
 from typing import Literal
+
+from .errors import ScenarioError
 
 __all__ = ["OBJECTIVES", "PlannerOptions"]
 
@@ -61,15 +64,43 @@ class PlannerOptions:
     refinements: int = 4
 
     def __post_init__(self) -> None:
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
-        if self.basis not in BASES:
-            raise ValueError(f"basis must be one of {', '.join(BASES)}")
-        if self.quadrature not in QUADRATURES:
-            raise ValueError(f"quadrature must be one of {', '.join(QUADRATURES)}")
+        for key, allowed in (
+            ("objective", OBJECTIVES),
+            ("basis", BASES),
+            ("quadrature", QUADRATURES),
+        ):
+            if getattr(self, key) not in allowed:
+                raise ScenarioError(
+                    f"planner.{key} must be one of "
+                    f"{', '.join(repr(a) for a in allowed)}, "
+                    f"got {getattr(self, key)!r}"
+                )
+        for key, lo in (
+            ("control_points", 6),
+            ("samples", 5),
+            ("starts", 1),
+            ("max_iterations", 1),
+            ("dense_factor", 10),
+            ("refinements", 0),
+        ):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ScenarioError(f"planner.{key} must be an integer >= {lo}, got {v!r}")
+        for key, lo, strict in (
+            ("path_tolerance", 0.0, True),
+            ("margin", 0.0, False),
+            ("energy_smoothing", 0.0, True),
+            ("tolerance", 0.0, True),
+            ("feasibility_tolerance", 0.0, True),
+        ):
+            v = getattr(self, key)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            if not ok or v < lo or (strict and v == lo):
+                raise ScenarioError(
+                    f"planner.{key} must be a finite number "
+                    f"{'>' if strict else '>='} {lo:g}, got {v!r}"
+                )
         if self.quadrature == "simpson" and self.samples % 2 == 0:
-            raise ValueError("Simpson's rule needs an odd number of samples")
-
-    @classmethod
-    def keys(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
+            raise ScenarioError(
+                f"planner.samples must be odd for quadrature = 'simpson', got {self.samples}"
+            )

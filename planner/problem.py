@@ -309,7 +309,6 @@ class TrajectoryProblem:
             [c for c in constraints if not c.linear] + [c for c in constraints if c.linear]
         )
         self.use_maps(maps)
-        self.inconsistency = float(np.max(np.abs(self.A_eq @ maps.x_p - self.b_eq), initial=0.0))
         self.objective_scale = 1.0
         self.evaluations = 0
 

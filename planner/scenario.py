@@ -250,11 +250,7 @@ def _options(t: _Table | None) -> PlannerOptions:
         dense_factor=t.integer("dense_factor", d.dense_factor, minimum=10, maximum=1000),
         refinements=t.integer("refinements", d.refinements, minimum=0, maximum=50),
     )
-    if opts.quadrature == "simpson" and opts.samples % 2 == 0:
-        raise ScenarioError(
-            f"planner.samples must be odd for quadrature = 'simpson', got {opts.samples}"
-        )
-    return opts
+    return opts  # PlannerOptions checks what involves several keys (Simpson's odd samples)
 
 
 def _path(t: _Table) -> Path:
