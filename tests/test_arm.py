@@ -129,7 +129,9 @@ def test_the_planner_imports_neither_mujoco_nor_rerun():
     import subprocess
     import sys
 
-    code = ("import sys, planner; planner.plan; "
-            "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]; "
-            "sys.exit(1 if bad else 0)")
+    code = (
+        "import sys, planner; planner.plan; "
+        "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]; "
+        "sys.exit(1 if bad else 0)"
+    )
     assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0
