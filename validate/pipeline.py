@@ -102,6 +102,16 @@ def run_scenario(
             "nodes": result.nodes,
             "counts": result.counts,
             "notes": list(result.notes),
+            "residuals": [
+                {
+                    "constraint": v.name,
+                    "violation": v.amount,
+                    "unit": v.unit,
+                    "time": v.time,
+                    v.per: None if v.joint is None else v.joint + 1,
+                }
+                for v in result.residuals
+            ],
         },
     )
     say(f"{name}: recording")
