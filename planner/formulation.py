@@ -21,7 +21,10 @@ from .options import PlannerOptions
 from .problem import Layout, TrajectoryProblem
 from .task import PointToPointTask, Task
 
-__all__ = ["build_problem", "make_basis", "node_times", "unwrap_goal_angle"]
+__all__ = ["PATH_BUFFER", "build_problem", "make_basis", "node_times", "unwrap_goal_angle"]
+
+#: Fraction of ``path_tolerance`` kept in reserve at the constraint nodes.
+PATH_BUFFER = 1e-3
 
 Array = NDArray[np.float64]
 
@@ -106,7 +109,9 @@ def build_problem(
         cons.append(TipPosition("path.end", arm, path.end, M - 1))
         if task.q_start is None:
             cons.append(TipPosition("path.start", arm, path.start, 0))
-        cons.append(PathDeviation(path, options.path_tolerance, M))
+        # A little inside the tolerance at the nodes, so the motion between them (checked on
+        # the dense grid) can stay within the tolerance itself.
+        cons.append(PathDeviation(path, options.path_tolerance * (1 - PATH_BUFFER), M))
         cons.append(PathHeading(path, M))
 
     lim = arm.limits

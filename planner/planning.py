@@ -140,18 +140,8 @@ def obstacle_checks(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> lis
     sw = obstacles.sweep(scenario.arm, basis, C, t, _required(scenario))
     where = f"t = {sw.time:.4g} s, link {sw.link + 1}, {obstacles.obstacles[sw.obstacle].name}"
     hits = sw.crossings
-    # A contact between samples is usually the edge of a stretch where a link slides along
-    # an obstacle: add the dense points around each low point, not the point alone.
-    step = t[1] - t[0]
-    near = sorted(
-        {
-            float(x)
-            for low in sw.low
-            for x in np.clip(low + step * np.arange(-5, 6), 0.0, scenario.duration)
-        }
-    )
     return [
-        Check("clearance", _required(scenario) - sw.minimum, 0.0, "m", where, tuple(near)),
+        Check("clearance", _required(scenario) - sw.minimum, 0.0, "m", where, sw.low),
         Check(
             "collisions",
             float(len(hits)),
@@ -278,7 +268,18 @@ def plan(
     extra: set[float] = set()
     rounds = 0
     while rounds < opts.refinements and best.feasible(opts.feasibility_tolerance):
-        new_times = {t for c in checks if not c.passed for t in c.times} - extra
+        # A violation between samples usually sits on a stretch where the constraint is
+        # active (a link sliding along an obstacle, the tip along the corridor's edge): add
+        # the dense points around each worst point, not the point alone.
+        step = scenario.duration / (opts.dense_factor * (opts.samples - 1))
+        around = step * np.arange(-5, 6)
+        new_times = {
+            float(x)
+            for c in checks
+            if not c.passed
+            for t in c.times
+            for x in np.clip(t + around, 0.0, T)
+        } - extra
         if not new_times:
             break
         extra |= new_times
@@ -303,8 +304,9 @@ def plan(
         message = best.worst().describe()
     elif failed:
         message = "; ".join(
-            f"{c.name} off by {c.measured:.3g} {c.unit} (tolerance "
-            f"{c.tolerance:.3g}{', ' + c.where if c.where else ''}) between samples"
+            f"{c.name} exceeded by {c.measured - c.tolerance:.3g} {c.unit} between samples "
+            f"({c.measured:.6g} against a tolerance of {c.tolerance:.6g}"
+            f"{', ' + c.where if c.where else ''})"
             for c in failed
         )
     else:
