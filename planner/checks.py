@@ -19,9 +19,10 @@ from .dynamics import inverse_dynamics
 from .formulation import unwrap_goal_angle
 from .kinematics import tip_angle, tip_position
 from .options import PlannerOptions
+from .scenario_model import Scenario
 from .task import PathTask, PointToPointTask, Task
 
-__all__ = ["Check", "check_motion", "dense_times"]
+__all__ = ["Check", "check_motion", "dense_times", "obstacle_checks", "plan_checks"]
 
 Array = NDArray[np.float64]
 
@@ -104,14 +105,11 @@ def check_motion(
     options: PlannerOptions,
     basis: TrajectoryBasis,
     coefficients: Array,
-    dense_factor: int | None = None,
 ) -> list[Check]:
     """Every constraint of the plan re-checked on the dense grid: boundary conditions, the
-    goal or the path, and each joint limit. (Obstacle clearance is checked by
-    :mod:`planner.obstacles`.)"""
-    factor = dense_factor or options.dense_factor
+    goal or the path, and each joint limit (obstacles: :func:`obstacle_checks`)."""
     T = basis.duration
-    t = dense_times(T, options.samples, factor)
+    t = dense_times(T, options.samples, options.dense_factor)
     q, qd, qdd = basis.evaluate(coefficients, t)
     tip = tip_position(arm, q)
     tol_feas = options.feasibility_tolerance
@@ -166,6 +164,39 @@ def check_motion(
     if lim.tau_max is not None:
         tau = inverse_dynamics(arm, q, qd, qdd)
         _limit(checks, "limits.tau", t, tau, -lim.tau_max, lim.tau_max, "N m", tol_feas)
+    return checks
+
+
+def obstacle_checks(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> list[Check]:
+    """The dense obstacle checks of a motion with coefficients C (K, n): the exact
+    ray-casting test on the dense grid (and every bisection point), and the clearance
+    certified between them (:meth:`planner.obstacles.ObstacleSet.sweep`)."""
+    obstacles = scenario.obstacle_set
+    opts = scenario.options
+    t = dense_times(scenario.duration, opts.samples, opts.dense_factor)
+    sw = obstacles.sweep(scenario.arm, basis, C, t, opts.margin)
+    where = f"t = {sw.time:.4g} s, link {sw.link + 1}, {obstacles.obstacles[sw.obstacle].name}"
+    hits = sw.crossings
+    return [
+        Check("clearance", opts.margin - sw.minimum, 0.0, "m", where, sw.low),
+        Check(
+            "collisions",
+            float(len(hits)),
+            0.0,
+            "times",
+            f"first at t = {hits[0]:.4g} s" if hits else "",
+            hits[:12],
+        ),
+    ]
+
+
+def plan_checks(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> list[Check]:
+    """Every constraint of ``scenario`` re-checked on the dense grid for the motion with
+    coefficients C (K, n): :func:`check_motion`, and :func:`obstacle_checks` when the plan
+    is to avoid obstacles."""
+    checks = check_motion(scenario.arm, scenario.task, scenario.options, basis, C)
+    if scenario.obstacles and scenario.options.avoid_obstacles:
+        checks += obstacle_checks(scenario, basis, C)
     return checks
 
 

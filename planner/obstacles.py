@@ -36,6 +36,8 @@ __all__ = [
     "Obstacle",
     "ObstacleSet",
     "SweepCheck",
+    "hull_corners",
+    "hull_edges",
     "make_obstacle",
     "parse_obstacles",
 ]
@@ -223,15 +225,8 @@ class ObstacleSet:
         (I, n): the least signed distance of the six segments joining the four corners,
         minus the radius, capped at ``cutoff``; -inf where an obstacle vertex lies inside the
         hull (the six segments would miss an obstacle held wholly inside it)."""
-        Pa, Pb = joint_positions(arm, qa), joint_positions(arm, qb)
-        corners = hull_corners(Pa, Pb)  # (I, n, 4, 2)
-        ends = corners[:, :, HULL_PAIRS]  # (I, n, 6, 2, 2)
-        d, which = nearest_piece(
-            ends[..., 0, :].reshape(-1, 2),
-            ends[..., 1, :].reshape(-1, 2),
-            self.pieces,
-            cutoff + arm.link_radius,
-        )
+        corners, a6, b6 = hull_edges(joint_positions(arm, qa), joint_positions(arm, qb))
+        d, which = nearest_piece(a6, b6, self.pieces, cutoff + arm.link_radius)
         d = np.where(which < 0, cutoff, d - arm.link_radius)
         c = d.reshape(*corners.shape[:2], -1).min(axis=2)
         verts = np.concatenate([o.vertices for o in self.obstacles])  # (V, 2)
@@ -342,6 +337,15 @@ def hull_corners(Pa: Array, Pb: Array) -> Array:
     """(I, n, 4, 2) the corners (a, b, a', b') of each link between joint positions Pa and
     Pb (I, n + 1, 2)."""
     return np.stack([Pa[:, :-1], Pa[:, 1:], Pb[:, :-1], Pb[:, 1:]], axis=2)
+
+
+def hull_edges(Pa: Array, Pb: Array) -> tuple[Array, Array, Array]:
+    """Each link's hull between joint positions Pa and Pb (I, n + 1, 2): its corners
+    (I, n, 4, 2) and the six segments of :data:`HULL_PAIRS` joining them, as start and end
+    points (I * n * 6, 2) each, in (interval, link, pair) order."""
+    corners = hull_corners(Pa, Pb)
+    ends = corners[:, :, HULL_PAIRS]  # (I, n, 6, 2, 2)
+    return corners, ends[..., 0, :].reshape(-1, 2), ends[..., 1, :].reshape(-1, 2)
 
 
 def _in_hull(corners: Array, points: Array) -> NDArray[np.bool_]:

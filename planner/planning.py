@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .basis import TrajectoryBasis
-from .checks import Check, check_motion, dense_times
+from .checks import Check, dense_times, plan_checks
 from .dynamics import inverse_dynamics
 from .errors import PlanError
 from .formulation import build_problem, make_basis
@@ -56,11 +56,6 @@ def _avoiding(scenario: Scenario) -> ObstacleSet | None:
     return None
 
 
-def _required(scenario: Scenario) -> float:
-    """Clearance the links must keep beyond their radius [m]: the margin."""
-    return scenario.options.margin
-
-
 def initial_guesses(scenario: Scenario) -> list[Guess]:
     """The initial joint motions the planner starts from (see module docstring). With
     obstacles, goal configurations in collision are dropped and motions that would hit an
@@ -68,7 +63,7 @@ def initial_guesses(scenario: Scenario) -> list[Guess]:
     arm, task, T = scenario.arm, scenario.task, scenario.duration
     count = scenario.options.starts
     obstacles = _avoiding(scenario)
-    required = _required(scenario)
+    required = scenario.options.margin  # clearance beyond the link radius [m]
 
     def free(q: Array) -> bool:
         return obstacles is None or bool(obstacles.clearance(arm, q).min() >= required)
@@ -131,28 +126,6 @@ def initial_guesses(scenario: Scenario) -> list[Guess]:
     return guesses
 
 
-def obstacle_checks(scenario: Scenario, basis: TrajectoryBasis, C: Array) -> list[Check]:
-    """The dense obstacle checks of a motion: the exact ray-casting test on the dense grid
-    (and every bisection point), and the clearance certified between them."""
-    obstacles = scenario.obstacle_set
-    opts = scenario.options
-    t = dense_times(scenario.duration, opts.samples, opts.dense_factor)
-    sw = obstacles.sweep(scenario.arm, basis, C, t, _required(scenario))
-    where = f"t = {sw.time:.4g} s, link {sw.link + 1}, {obstacles.obstacles[sw.obstacle].name}"
-    hits = sw.crossings
-    return [
-        Check("clearance", _required(scenario) - sw.minimum, 0.0, "m", where, sw.low),
-        Check(
-            "collisions",
-            float(len(hits)),
-            0.0,
-            "times",
-            f"first at t = {hits[0]:.4g} s" if hits else "",
-            hits[:12],
-        ),
-    ]
-
-
 def _initial_x(problem: TrajectoryProblem, guess: Guess) -> Array:
     return problem.layout.basis.fit(guess.t, guess.q).reshape(-1)
 
@@ -165,7 +138,7 @@ SAME_PLAN = 5e-2
 DOMINATED = 10.0
 
 
-def _race(runs: Sequence[SolveRun], guesses: Sequence[Guess], tol: float) -> Monitor:
+def _race(runs: Sequence[SolveRun], tol: float) -> Monitor:
     """A monitor stopping a start that is converging to a plan already found or that is
     clearly worse than the best so far."""
     done = [(k, r) for k, r in enumerate(runs) if r.feasible(tol) and not r.stopped]
@@ -194,11 +167,7 @@ def _pick(runs: Sequence[SolveRun], tol: float) -> int:
     return next(i for i in feasible if runs[i].objective <= best + 1e-9 * abs(best))
 
 
-def plan(
-    scenario: Scenario,
-    progress: Progress | None = None,
-    extra_checks: Callable[[Scenario, Array], list[Check]] | None = None,
-) -> PlanResult:
+def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
     """Plan ``scenario``: the best feasible trajectory over every initial guess.
 
     Args:
@@ -225,7 +194,7 @@ def plan(
     runs: list[SolveRun] = []
     reports: list[StartReport] = []
     for i, (g, x0) in enumerate(zip(guesses, x0s, strict=True)):
-        monitor = _race(runs, guesses, opts.feasibility_tolerance) if runs else None
+        monitor = _race(runs, opts.feasibility_tolerance) if runs else None
         run = solve(
             problem,
             x0,
@@ -257,11 +226,7 @@ def plan(
     evaluations = sum(r.evaluations for r in runs)
 
     def dense(x: Array, lay: Layout) -> list[Check]:
-        C = x.reshape(lay.K, lay.n)
-        checks = check_motion(arm, task, opts, lay.basis, C)
-        if obstacles is not None:
-            checks += obstacle_checks(scenario, lay.basis, C)
-        return checks
+        return plan_checks(scenario, lay.basis, x.reshape(lay.K, lay.n))
 
     layout = problem.layout
     checks = dense(best.x, layout)

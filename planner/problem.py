@@ -377,17 +377,8 @@ class TrajectoryProblem:
         x = point.x
         for e in self.equalities:
             A, b = e.system(self.layout)
-            r = np.abs(A @ x - b)
-            out.append(
-                Violation(
-                    e.name,
-                    float(np.max(r, initial=0.0)),
-                    e.unit,
-                    None,
-                    None,
-                    float(np.max(r, initial=0.0)),
-                )
-            )
+            worst = float(np.max(np.abs(A @ x - b), initial=0.0))
+            out.append(Violation(e.name, worst, e.unit, None, None, worst))
         for c in self.constraints:
             values, _ = c.evaluate(point)
             out.append(c.violation(values, self.layout.times))

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import simpson
 
-from planner import PlanarArm, Trajectory, inverse_dynamics, mass_matrix
+from planner import PlanarArm, Trajectory, inverse_dynamics, mass_matrix, tip_position
 
 from .model import arm_spec
 
@@ -146,6 +146,5 @@ def simulate(arm: PlanarArm, trajectory: Trajectory, steps_per_motion: int = 400
     # Simpson's rule on the steps (fourth order, like the integration).
     work = float(simpson(power, dx=h))
     abs_work = float(simpson(abs_power, dx=h))
-    phi = np.cumsum(Q, axis=1)
-    tip = arm.base + np.stack([np.cos(phi) @ arm.lengths, np.sin(phi) @ arm.lengths], axis=1)
+    tip = tip_position(arm, Q)
     return Simulation(t_out.copy(), Q, QD, tip, FF, FB, float(w), h, steps, work, abs_work)

@@ -24,7 +24,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from planner import joint_positions
+from planner import PlanarArm, joint_positions
 from planner.fileio import atomic_path
 
 from .validation import ValidationReport
@@ -167,13 +167,19 @@ def record(report: ValidationReport, path: str | os.PathLike[str]) -> Path:
     return out
 
 
+def _marker_radius(arm: PlanarArm) -> float:
+    """Size [m] the markers and lines of the arm's plane are drawn to: the link radius, or
+    1/500 of the reach for thin links."""
+    return max(arm.link_radius, 0.002 * arm.reach)
+
+
 def _closed(v: np.ndarray) -> np.ndarray:
     return np.vstack([v, v[:1]])
 
 
 def _log_static(rec: rr.RecordingStream, report: ValidationReport) -> None:
     sc, tr, sim = report.scenario, report.trajectory, report.simulation
-    r = max(sc.arm.link_radius, 0.002 * sc.arm.reach)
+    r = _marker_radius(sc.arm)
     # Flip y so the plane reads with y up in the 2-D view.
     rec.log("world", rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
     for o in sc.obstacles:
@@ -235,7 +241,7 @@ def _log_static(rec: rr.RecordingStream, report: ValidationReport) -> None:
 
 def _log_motion(rec: rr.RecordingStream, report: ValidationReport) -> None:
     sc, tr = report.scenario, report.trajectory
-    r = max(sc.arm.link_radius, 0.002 * sc.arm.reach)
+    r = _marker_radius(sc.arm)
     P = joint_positions(sc.arm, tr.q)  # (N, n + 1, 2)
     link_colors = [_color(i) for i in range(sc.arm.n)]
     for k, t in enumerate(tr.t):
@@ -256,13 +262,11 @@ def _log_motion(rec: rr.RecordingStream, report: ValidationReport) -> None:
             rr.Points2D(P[k, -1:], colors=[(30, 90, 200)], radii=[1.2 * r], draw_order=11.0),
         )
     if report.contacts:
-        td = report.dense_t
         q, _, _ = tr.evaluate(np.array([c.time for c in report.contacts]))
         Pc = joint_positions(sc.arm, q)
         by_time: dict[float, list[np.ndarray]] = {}
         for c, p in zip(report.contacts, Pc, strict=True):
             by_time.setdefault(c.time, []).append(0.5 * (p[c.link] + p[c.link + 1]))
-        del td
         for t, pts in sorted(by_time.items()):
             rec.set_time("time", duration=t)
             rec.log(

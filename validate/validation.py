@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -41,9 +41,8 @@ from planner import (
     parse_scenario,
     potential_energy,
 )
-from planner.checks import check_motion, dense_times
+from planner.checks import dense_times, plan_checks
 from planner.errors import ScenarioError
-from planner.planning import obstacle_checks
 
 from .contacts import MujocoContact, contact_scan, geom_distances
 from .forward import Simulation, simulate
@@ -92,7 +91,6 @@ class ValidationReport:
     clearance: Array | None
     energy: dict[str, float]
     wall_time: float
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -106,7 +104,8 @@ class ValidationReport:
         return next((c for c in self.checks if c.name == name), None)
 
     def as_dict(self) -> dict[str, Any]:
-        """The report as JSON-ready data."""
+        """The report as plain data (:func:`validate.pipeline.write_report` writes it as JSON,
+        non-finite numbers as their names)."""
         from importlib.metadata import version
 
         sc, tr = self.scenario, self.trajectory
@@ -129,10 +128,9 @@ class ValidationReport:
                 "coefficients_per_joint": len(tr.coefficients),
                 "samples": tr.samples,
                 **tr.meta,
-                **self.extra.get("planner", {}),
             },
             "passed": self.passed,
-            "checks": [_check_dict(c) for c in self.checks],
+            "checks": [c.as_dict() for c in self.checks],
             "forward": {
                 "integrator": "RK4",
                 "timestep": self.simulation.timestep,
@@ -171,14 +169,6 @@ class ValidationReport:
                 )
             )
         return rows
-
-
-def _check_dict(c: Check) -> dict[str, Any]:
-    d = c.as_dict()
-    for k in ("measured", "tolerance"):
-        v = d[k]
-        d[k] = v if np.isfinite(v) else str(v)  # JSON has no NaN or inf
-    return d
 
 
 def _relative(a: Array, b: Array) -> float:
@@ -366,11 +356,9 @@ def validate(
         clearance = ours.min(axis=2)
     # The planner's constraints, independently of its solver, on the dense grid.
     say("constraints on the dense grid")
-    plan_checks = check_motion(arm, scenario.task, opts, basis, trajectory.coefficients)
-    if scenario.obstacles and opts.avoid_obstacles:
-        plan_checks += obstacle_checks(scenario, basis, trajectory.coefficients)
     checks += [
-        Check("plan." + c.name, c.measured, c.tolerance, c.unit, c.where) for c in plan_checks
+        Check("plan." + c.name, c.measured, c.tolerance, c.unit, c.where)
+        for c in plan_checks(scenario, basis, trajectory.coefficients)
     ]
     return ValidationReport(
         scenario,

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from ..arm import PlanarArm
 from ..geometry import nearest_piece, segment_distance_gradient
 from ..kinematics import joint_positions, point_jacobians
-from ..obstacles import CLEARANCE_BUFFER, HULL_PAIRS, ObstacleSet, hull_corners
+from ..obstacles import CLEARANCE_BUFFER, HULL_PAIRS, ObstacleSet, hull_edges
 from .base import Constraint, RowInfo
 
 if TYPE_CHECKING:
@@ -73,10 +73,7 @@ class Clearance(Constraint):
         q = point.q
         M = len(q)
         P = joint_positions(arm, q)  # (M, n + 1, 2)
-        corners = hull_corners(P[:-1], P[1:])  # (M - 1, n, 4, 2)
-        ends = corners[:, :, HULL_PAIRS]  # (M - 1, n, 6, 2, 2)
-        a6 = ends[..., 0, :].reshape(-1, 2)
-        b6 = ends[..., 1, :].reshape(-1, 2)
+        _, a6, b6 = hull_edges(P[:-1], P[1:])  # (6 (M - 1) n, 2) each
         pieces = self.obstacles.pieces
         dist, piece = nearest_piece(a6, b6, pieces, self.cutoff)
         dist, piece = dist.reshape(M - 1, n, 6), piece.reshape(M - 1, n, 6)
@@ -92,12 +89,13 @@ class Clearance(Constraint):
             sd = segment_distance_gradient(a6[flat[near]], b6[flat[near]], pieces, best[near])
             value[near], ga[near], gb[near] = sd.value, sd.grad_a, sd.grad_b
         ga, gb = ga.reshape(M - 1, n, 2), gb.reshape(M - 1, n, 2)
-        # Gradient with respect to each corner (a pair's two ends are two of the corners).
+        # Gradient with respect to each corner: a pair joins two distinct corners, so each
+        # row's two end gradients land on different corners.
         g = np.zeros((M - 1, n, 4, 2))
         ia, ib = HULL_PAIRS[pair, 0], HULL_PAIRS[pair, 1]  # (M - 1, n)
         m_idx, l_idx = np.meshgrid(np.arange(M - 1), np.arange(n), indexing="ij")
-        np.add.at(g, (m_idx, l_idx, ia), ga)
-        np.add.at(g, (m_idx, l_idx, ib), gb)
+        g[m_idx, l_idx, ia] = ga
+        g[m_idx, l_idx, ib] = gb
         Jp = point_jacobians(arm, q)  # (M, n + 1, 2, n)
         d0 = np.einsum("mic,micj->mij", g[:, :, 0], Jp[:-1, :-1]) + np.einsum(
             "mic,micj->mij", g[:, :, 1], Jp[:-1, 1:]
