@@ -37,8 +37,9 @@ from planner import (
     plan,
     tip_position,
 )
-from planner.initial import ik_branches, minimum_jerk
-from planner.obstacles import ObstacleSet, make_obstacle
+from planner.model.ik import ik_branches
+from planner.motion.profiles import minimum_jerk
+from planner.world.obstacles import ObstacleSet, make_obstacle
 from validate import inverse_model
 
 ROOT = Path(__file__).resolve().parent.parent

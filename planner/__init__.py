@@ -1,13 +1,15 @@
 """armplan's planner: planar arm models, analytic Lagrange dynamics, trajectory bases,
 objectives and constraints with exact derivatives, and power-optimal planning by SQP.
 
-One call for scripts: ``plan(load_scenario(path))``. The planner never imports MuJoCo or
-Rerun."""
+One call for scripts: ``plan(load_scenario(path))``. The data flow runs through the
+subpackages in order: :mod:`.spec` (what to plan) -> :mod:`.nlp` (the optimisation problem,
+built on :mod:`.model`, :mod:`.motion` and :mod:`.world`) -> :mod:`.solve` (guesses,
+backends, re-checks) -> a :class:`Trajectory`. The planner never imports MuJoCo or Rerun."""
 
-from .arm import JointLimits, PlanarArm, paper_arm
-from .basis import TrajectoryBasis
-from .checks import Check
-from .dynamics import (
+from .check import Check
+from .errors import ArmError, ArmplanError, PlanError, ScenarioError, TrajectoryFileError
+from .model.arm import JointLimits, PlanarArm, paper_arm
+from .model.dynamics import (
     DynamicsDerivatives,
     DynamicsEvaluation,
     christoffel,
@@ -20,8 +22,7 @@ from .dynamics import (
     potential_energy,
     velocity_pairs,
 )
-from .errors import ArmError, ArmplanError, PlanError, ScenarioError, TrajectoryFileError
-from .kinematics import (
+from .model.kinematics import (
     absolute_angles,
     com_positions,
     joint_positions,
@@ -31,14 +32,20 @@ from .kinematics import (
     tip_jacobian_dot,
     tip_position,
 )
-from .options import PlannerOptions
-from .paths import ArcPath, LinePath, Path, PolylinePath
-from .planning import initial_guesses, plan
-from .result import PlanResult, StartReport
-from .scenario import load_scenario, parse_scenario
-from .scenario_model import Scenario
-from .task import PathTask, PointToPointTask
-from .trajectory import Trajectory, load_trajectory
+from .motion.basis import TrajectoryBasis
+from .motion.trajectory import Trajectory
+from .motion.trajectory_file import load_trajectory
+from .solve.guesses import initial_guesses
+from .solve.plan import plan
+from .solve.result import PlanResult, StartReport
+from .spec.loader import load_scenario, parse_scenario
+from .spec.options import PlannerOptions
+from .spec.scenario import Scenario
+from .spec.task import PathTask, PointToPointTask
+from .world.paths import ArcPath, LinePath, PolylinePath, TipPath
+
+#: The tip path base class under its earlier name.
+Path = TipPath
 
 __all__ = [
     "ArcPath",
@@ -60,6 +67,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "StartReport",
+    "TipPath",
     "Trajectory",
     "TrajectoryBasis",
     "TrajectoryFileError",

@@ -104,3 +104,28 @@ def toml_dumps(data: dict) -> str:
             lines.append(f"[{k}]")
             table(k, v)
     return "\n".join(lines) + "\n"
+
+
+def directional_difference(f, x, dx, h: float):
+    """Central difference of ``f`` at ``x`` along ``dx`` with step ``h``:
+    ``(f(x + h dx) - f(x - h dx)) / 2h``. Truncation error ~ h^2 |f'''| / 6, round-off
+    ~ eps |f| / h."""
+    return (f(x + h * dx) - f(x - h * dx)) / (2 * h)
+
+
+def central_jacobian(f, x, h: float):
+    """(..., len(x)) the Jacobian of ``f`` at the vector ``x`` by central differences of
+    step ``h`` along each coordinate (last axis)."""
+    x = np.asarray(x, dtype=float)
+    return np.stack([directional_difference(f, x, e, h) for e in np.eye(len(x))], axis=-1)
+
+
+def one_sided_jacobians(f, x, h: float):
+    """(forward, backward) difference Jacobians of ``f`` at ``x``, each (..., len(x)). Where
+    ``f`` has a kink within h of x they differ by O(1) instead of O(h): how a test tells a
+    row that switches its active piece from a wrong derivative."""
+    x = np.asarray(x, dtype=float)
+    f0 = f(x)
+    fwd = np.stack([(f(x + h * e) - f0) / h for e in np.eye(len(x))], axis=-1)
+    bwd = np.stack([(f0 - f(x - h * e)) / h for e in np.eye(len(x))], axis=-1)
+    return fwd, bwd

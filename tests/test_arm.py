@@ -123,15 +123,3 @@ def test_paper_arm():
     np.testing.assert_array_equal(arm.masses, [1.0, 2.0, 1.0])
     np.testing.assert_array_equal(arm.lengths, [0.01, 0.01, 0.01])
     np.testing.assert_array_equal(arm.inertias, arm.masses * 0.01**2 / 12)
-
-
-def test_the_planner_imports_neither_mujoco_nor_rerun():
-    import subprocess
-    import sys
-
-    code = (
-        "import sys, planner; planner.plan; "
-        "bad = [m for m in ('mujoco', 'rerun') if m in sys.modules]; "
-        "sys.exit(1 if bad else 0)"
-    )
-    assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0

@@ -11,7 +11,7 @@ from support import ROOT, toml_dumps
 
 from planner import load_trajectory
 
-ARMPLAN = [sys.executable, "-m", "validate.cli"]
+ARMPLAN = [sys.executable, "-m", "cli"]
 
 
 def run(*args, cwd=None):
@@ -83,7 +83,7 @@ def test_every_kind_of_bad_scenario_exits_2_naming_the_key(tmp_path, capsys):
     the key in a one-line message."""
     from test_scenario import GOOD, PATH, with_
 
-    from validate.cli import main
+    from cli import main
 
     cases = [
         (GOOD, "arm.masses", [1.0, -1.0, 1.0], "arm.masses[1] must be > 0, got -1.0"),
@@ -110,3 +110,45 @@ def test_every_kind_of_bad_scenario_exits_2_naming_the_key(tmp_path, capsys):
         assert main(["plan", str(f)]) == 2, key
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1, (key, err)
+
+
+def test_version_prints_the_package_version():
+    from importlib.metadata import version
+
+    r = run("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"armplan {version('armplan')}"
+
+
+def test_run_writes_the_recording_where_asked(tmp_path):
+    rrd = tmp_path / "elsewhere" / "mine.rrd"
+    r = run("run", "scenarios/paper_point_to_point.toml", "--out", str(tmp_path), "--rrd", str(rrd))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert rrd.stat().st_size > 0
+    assert not (tmp_path / "paper_point_to_point.rrd").exists()
+    assert (tmp_path / "paper_point_to_point.npz").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["model", "-o", "x.xml"], "give a scenario file or --paper-arm"),
+        (
+            ["model", "scenarios/paper_point_to_point.toml", "--paper-arm", "-o", "x.xml"],
+            "give a scenario file or --paper-arm (not both)",
+        ),
+        (["model", "--paper-arm"], "the following arguments are required: -o/--output"),
+        (["model", "scenarios/missing.toml", "-o", "x.xml"], "no such file"),
+    ],
+)
+def test_model_argument_errors_exit_2(tmp_path, args, message):
+    r = run(*args, cwd=ROOT)
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+    assert not (ROOT / "x.xml").exists()
+
+
+def test_demo_on_a_folder_without_paper_scenarios_exits_2(tmp_path):
+    (tmp_path / "other.toml").write_text("name = 'x'\n")
+    r = run("demo", "--scenarios", str(tmp_path), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert f"no paper_*.toml scenarios in {tmp_path}" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from hypothesis import given
-from support import arms_and_states, random_arm
+from support import arms_and_states, directional_difference, random_arm
 
 from planner import (
     christoffel,
@@ -35,7 +35,7 @@ def scale(*arrays) -> float:
 
 
 def central(f, x, dx):
-    return (f(x + H * dx) - f(x - H * dx)) / (2 * H)
+    return directional_difference(f, x, dx, H)
 
 
 def unit(n, a):

@@ -15,15 +15,16 @@ import pytest
 import shapely
 from hypothesis import assume, given
 from hypothesis import strategies as st
+from support import directional_difference
 
-from planner.geometry import (
+from planner.world.geometry import (
     ConvexPieces,
     convex_decomposition,
     points_in_polygon,
     segment_distance,
     segments_intersect_polygon,
 )
-from planner.geometry.convex import is_convex
+from planner.world.geometry.polygon import is_convex
 
 
 @st.composite
@@ -147,16 +148,20 @@ def test_signed_distance_gradient_matches_central_differences(case):
     for grad, moving in ((sd.grad_a, "a"), (sd.grad_b, "b")):
         for c in range(2):
             d = np.zeros(2)
-            d[c] = h
-            plus = segment_distance(
-                a + d if moving == "a" else a, b + d if moving == "b" else b, pieces, gradient=False
-            ).value
-            minus = segment_distance(
-                a - d if moving == "a" else a, b - d if moving == "b" else b, pieces, gradient=False
-            ).value
-            fd = (plus - minus) / (2 * h)
-            err = np.abs(fd - grad[..., c])
-            # The function is piecewise smooth: a pair whose nearest feature (or axis)
-            # switches within h of the point shows an O(1) difference; such ties are rare
-            # and are excluded by requiring agreement on 99% of the pairs.
-            assert np.mean(err < 1e-6) >= 0.99, f"d/d{moving}[{c}]: {np.mean(err < 1e-6):.3f}"
+            d[c] = 1.0
+
+            def value(s, moving=moving, d=d):
+                shift = s * d
+                ends = (a + shift, b) if moving == "a" else (a, b + shift)
+                return segment_distance(*ends, pieces, gradient=False).value
+
+            fd = directional_difference(value, 0.0, 1.0, h)
+            fwd = (value(h) - value(0.0)) / h
+            bwd = (value(0.0) - value(-h)) / h
+            # Piecewise smooth: a pair whose nearest feature (or axis) switches within h
+            # shows one-sided differences that disagree by O(1); every other pair must
+            # agree with the gradient to 1e-6 (truncation ~ h^2, round-off ~ 1e-16 / h).
+            kink = np.abs(fwd - bwd) > 1e-4
+            bad = (np.abs(fd - grad[..., c]) > 1e-6) & ~kink
+            assert not bad.any(), f"d/d{moving}[{c}]: {int(bad.sum())} pairs disagree"
+            assert kink.mean() < 0.01

@@ -2,7 +2,7 @@
 bases and n = 2..6.
 
 Everything is checked in the solver's own variables z (the null-space coordinates), where
-the values SLSQP sees are O(1), near each task's initial guess (fixed seeds). The path and
+the values the solver sees are O(1), near each task's initial guess (fixed seeds). The path and
 clearance blocks are piecewise smooth: the squared distance to a path is only C1 where its
 nearest point moves from a piece onto an end or a corner, so a random point within H of such
 a switch would show an O(H) difference that is not an error; the fixed seeds keep clear of
@@ -17,7 +17,7 @@ import zlib
 
 import numpy as np
 import pytest
-from support import random_arm
+from support import central_jacobian, random_arm
 
 from planner import (
     ArcPath,
@@ -31,25 +31,23 @@ from planner import (
     initial_guesses,
     tip_position,
 )
-from planner.formulation import build_problem
+from planner.nlp.build import build_problem
 
 H = 1e-6
 REL = 1e-6
 
 
-def central_jacobian(f, z):
-    cols = []
-    for i in range(len(z)):
-        e = np.zeros_like(z)
-        e[i] = H
-        cols.append((f(z + e) - f(z - e)) / (2 * H))
-    return np.stack(cols, axis=-1)
-
-
 def assert_close(analytic, numeric, what):
-    scale = max(1.0, float(np.abs(analytic).max(initial=0.0)))
-    err = float(np.abs(analytic - numeric).max(initial=0.0))
-    assert err <= REL * scale, f"{what}: max |analytic - central| = {err:.3e} > {REL * scale:.3e}"
+    """Row by row: each row's largest error within REL of max(1, its largest entry), so a
+    wrong row cannot hide among rows that are zero by construction."""
+    analytic, numeric = np.atleast_2d(analytic), np.atleast_2d(numeric)
+    scale = np.maximum(1.0, np.abs(analytic).max(axis=1, initial=0.0))
+    err = np.abs(analytic - numeric).max(axis=1, initial=0.0)
+    bad = np.flatnonzero(err > REL * scale)
+    assert not len(bad), (
+        f"{what}: {len(bad)} of {len(err)} rows disagree, worst row {bad[np.argmax(err[bad])]}: "
+        f"max |analytic - central| = {err[bad].max():.3e}"
+    )
 
 
 def problem_for(n, basis, objective, task_kind, rng):
@@ -109,17 +107,15 @@ CASES = [
 def test_objective_and_constraint_gradients(n, basis, objective, task):
     rng = np.random.default_rng(zlib.crc32(repr((n, basis, objective, task)).encode()))
     prob, z = problem_for(n, basis, objective, task, rng)
-    _, g = prob.fun(z)
-    assert_close(g, central_jacobian(lambda x: np.array([prob.fun(x)[0]]), z)[0], "objective")
+    _, g = prob.objective(z)
+    numeric = central_jacobian(lambda x: np.array([prob.objective(x)[0]]), z, H)
+    assert_close(g, numeric, "objective")
     names = [c.name for c in prob.constraints]
     assert "limits.tau" in names and "limits.qdd" in names
-    for kind, fun, jac in (
-        ("eq", prob.eq_fun, prob.eq_jac),
-        ("ineq", prob.ineq_fun, prob.ineq_jac),
-    ):
-        J = jac(z)
-        assert J.shape == (len(fun(z)), prob.nz)
-        assert_close(J, central_jacobian(fun, z), f"{kind} constraints")
+    for kind, block in (("eq", prob.equalities), ("ineq", prob.inequalities)):
+        values, J = block(z)
+        assert J.shape == (len(values), prob.nz)
+        assert_close(J, central_jacobian(lambda x, block=block: block(x)[0], z, H), kind)
 
 
 @pytest.mark.parametrize("block", ["path.deviation", "path.heading", "goal.tip", "limits.tau"])
@@ -131,6 +127,6 @@ def test_each_block_separately(block):
     ]
     prob, z = problem_for(4, "bspline", "power", task, rng)
     c = next(c for c in prob.constraints if c.name == block)
-    _values, J = c.evaluate(prob.point(z))
-    numeric = central_jacobian(lambda x: c.evaluate(prob.point(x))[0], z)
+    _values, J = c.evaluate(prob.evaluate(z))
+    numeric = central_jacobian(lambda x: c.evaluate(prob.evaluate(x))[0], z, H)
     assert_close(J, numeric, block)

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 from hypothesis import given
-from support import arms_and_states, random_arm, random_states
+from support import arms_and_states, directional_difference, random_arm, random_states
 
 from planner import (
     ArmError,
@@ -25,7 +25,7 @@ FD_TOL = 1e-8  # [m/rad]: truncation plus round-off ~ 1e-16 / H, with margin
 
 
 def central(f, q, dq):
-    return (f(q + H * dq) - f(q - H * dq)) / (2 * H)
+    return directional_difference(f, q, dq, H)
 
 
 @given(arms_and_states(1, 10, N=4))

@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 from support import ROOT, random_arm
 
+from cli import main
 from planner import paper_arm
 from validate import arm_mjcf, arm_spec, geom_radius
-from validate.cli import main
 
 ARM3R = ROOT / "models" / "arm3r.xml"
 

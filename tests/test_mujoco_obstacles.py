@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from support import ROOT
 
+from cli import main
 from planner import load_scenario
-from validate.cli import main
 from validate.contacts import contact_scan, geom_distances
 from validate.scene import Scene, prism_mesh, scene_mjcf
 

@@ -55,7 +55,7 @@ def test_the_straight_motion_would_have_hit(avoided):
     """Each obstacle scenario is a real test of avoidance: the minimum-jerk motion to the
     winning goal configuration collides."""
     scenario, result = avoided
-    from planner.initial import minimum_jerk
+    from planner.motion.profiles import minimum_jerk
 
     _, q = minimum_jerk(scenario.task.q_start, result.trajectory.q[-1], scenario.duration, 201)
     assert shapely_clearance(scenario, q).min() < 0

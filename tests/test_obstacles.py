@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from support import toml_dumps
+from support import central_jacobian, one_sided_jacobians, toml_dumps
 
 from planner import (
     PlanarArm,
@@ -15,9 +15,10 @@ from planner import (
     TrajectoryBasis,
     parse_scenario,
 )
-from planner.formulation import build_problem
-from planner.initial import minimum_jerk
-from planner.obstacles import ObstacleSet, make_obstacle
+from planner.motion.profiles import minimum_jerk
+from planner.nlp.build import build_problem
+from planner.world.certify import certify_clearance
+from planner.world.obstacles import ObstacleSet, make_obstacle
 
 BASE = {
     "duration": 2.0,
@@ -103,21 +104,25 @@ def test_clearance_block_gradient_matches_central_differences():
     t, q = minimum_jerk(task.q_start, [0.9, 0.6, 0.4], 2.0)
     z = prob.maps.z_of(prob.layout.basis.fit(t, q).reshape(-1))
     z = z + np.random.default_rng(3).normal(scale=0.02, size=prob.nz)
-    values, J = block.evaluate(prob.point(z))
-    assert values.min() < 0.5  # some rows near an obstacle, so the test means something
+    values, J = block.evaluate(prob.evaluate(z))
+    # Rows beyond the influence distance are constant by construction: only the rows near
+    # an obstacle are checked, and there must be enough of them to mean something.
+    active = values < (block.cutoff - block.required) / block.scale
+    assert active.sum() >= 10
+
+    def rows(x):
+        return block.evaluate(prob.evaluate(x))[0][active]
+
     H = 1e-6
-    fd = np.stack(
-        [
-            (block.evaluate(prob.point(z + H * e))[0] - block.evaluate(prob.point(z - H * e))[0])
-            / (2 * H)
-            for e in np.eye(prob.nz)
-        ],
-        axis=1,
-    )
-    # Central differences: error ~ H^2 |f'''| + 1e-16 / H; rows whose nearest pair switches
-    # within H would differ by O(1) and are excluded by requiring 99% of entries to agree.
-    ok = np.abs(J - fd) <= 1e-6 * max(1.0, float(np.abs(J).max()))
-    assert ok.mean() >= 0.99
+    top = max(1.0, float(np.abs(J).max()))
+    fd = central_jacobian(rows, z, H)
+    fwd, bwd = one_sided_jacobians(rows, z, H)
+    # Central differences: error ~ H^2 |f'''| + 1e-16 / H. A row whose nearest pair switches
+    # within H has one-sided differences that disagree by O(1): a kink, not an error.
+    kink = np.abs(fwd - bwd).max(axis=1) > 1e-4 * top
+    bad = (np.abs(J[active] - fd).max(axis=1) > 1e-6 * top) & ~kink
+    assert not bad.any(), f"{int(bad.sum())} of {int(active.sum())} active rows disagree"
+    assert kink.sum() <= 2
 
 
 def test_sweep_catches_a_thin_obstacle_between_grid_points():
@@ -140,10 +145,10 @@ def test_sweep_catches_a_thin_obstacle_between_grid_points():
     ]
     obstacles = ObstacleSet([make_obstacle(sliver, "sliver")])
     assert not obstacles.crossings(arm, qg).any()  # the grid alone sees nothing
-    sweep = obstacles.sweep(arm, basis, C, grid, required=0.0)
+    sweep = certify_clearance(obstacles, arm, basis, C, grid, required=0.0)
     assert sweep.minimum < 0
     assert sweep.crossings and grid[5] < sweep.crossings[0] < grid[6]
     # Far from it the certification passes with few extra evaluations.
     far = ObstacleSet([make_obstacle([[-1, -1], [-0.9, -1], [-0.9, -0.9]], "far")])
-    clear = far.sweep(arm, basis, C, grid, required=0.0)
+    clear = certify_clearance(far, arm, basis, C, grid, required=0.0)
     assert clear.minimum > 0 and not clear.crossings and clear.evaluations == len(grid)

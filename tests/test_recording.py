@@ -1,5 +1,6 @@
 """Recordings read back (rerun-sdk's catalog reader, a server on 127.0.0.1): entities, sample
-counts, and torques identical to the trajectory file's; the committed recordings load."""
+counts, and torques identical to the trajectory file's; for recordings written now by the
+current code and for the committed ones."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import pytest
 import rerun as rr
 from support import ROOT
 
-from planner import load_trajectory
+from planner import load_scenario, load_trajectory
+from validate import run_scenario
 
 RECORDINGS = ROOT / "recordings"
 PAPER = sorted(p.stem for p in RECORDINGS.glob("paper_*.rrd"))
@@ -39,10 +41,31 @@ def test_the_paper_recordings_are_committed():
         assert (RECORDINGS / f"{name}.rrd").stat().st_size < 5 * 2**20
 
 
+FRESH = ["paper_point_to_point", "paper_p2p_no_avoidance"]
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    """The recordings of two paper cases as the current code writes them."""
+    out = tmp_path_factory.mktemp("fresh")
+    for name in FRESH:
+        run_scenario(load_scenario(ROOT / "scenarios" / f"{name}.toml"), out)
+    return out
+
+
+@pytest.mark.parametrize("name", FRESH)
+def test_fresh_recording_contents(name, fresh):
+    check_recording(name, fresh / f"{name}.rrd", fresh / f"{name}.npz")
+
+
 @pytest.mark.parametrize("name", PAPER)
 def test_committed_recording_contents(name):
-    table = read(RECORDINGS / f"{name}.rrd")
-    traj = load_trajectory(RECORDINGS / f"{name}.npz")
+    check_recording(name, RECORDINGS / f"{name}.rrd", RECORDINGS / f"{name}.npz")
+
+
+def check_recording(name, rrd, npz):
+    table = read(rrd)
+    traj = load_trajectory(npz)
     n, N = traj.n, traj.samples
     links = column(table, "/world/arm/links", "LineStrips2D:strips")
     assert len(links) == N

@@ -27,8 +27,8 @@ from planner import (
     Scenario,
     plan,
 )
-from planner.formulation import make_basis
-from planner.objectives import quadrature_weights
+from planner.nlp.build import make_basis
+from planner.nlp.objectives import quadrature_weights
 
 T, D, Q0 = 1.5, 1.2, 0.3
 

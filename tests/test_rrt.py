@@ -7,8 +7,9 @@ import itertools
 import numpy as np
 
 from planner import PlanarArm
-from planner.obstacles import ObstacleSet, make_obstacle
-from planner.rrt import along_path, connect
+from planner.motion.profiles import along_path
+from planner.solve.rrt import connect
+from planner.world.obstacles import ObstacleSet, make_obstacle
 
 
 def test_connect_finds_a_clear_path_around_a_wall():

@@ -12,7 +12,7 @@ import pytest
 from support import ROOT
 
 from planner import load_scenario
-from validate.pipeline import expected_collision, run_scenario
+from validate.run import expected_collision, run_scenario
 
 ALL = sorted(p.stem for p in (ROOT / "scenarios").glob("*.toml"))
 
@@ -40,7 +40,7 @@ def test_run_cli_prints_one_table(tmp_path):
         [
             sys.executable,
             "-m",
-            "validate.cli",
+            "cli",
             "run",
             "scenarios/paper_point_to_point.toml",
             "--out",
@@ -59,7 +59,7 @@ def test_run_cli_prints_one_table(tmp_path):
 
 def test_demo_runs_the_paper_cases(tmp_path):
     r = subprocess.run(
-        [sys.executable, "-m", "validate.cli", "demo", "--out", str(tmp_path)],
+        [sys.executable, "-m", "cli", "demo", "--out", str(tmp_path)],
         capture_output=True,
         text=True,
         cwd=ROOT,

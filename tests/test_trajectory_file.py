@@ -16,7 +16,7 @@ from planner import (
     load_trajectory,
     plan,
 )
-from planner.trajectory import FORMAT
+from planner.motion.trajectory import FORMAT
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ from support import ROOT, toml_dumps
 from planner import load_scenario, load_trajectory, plan
 from validate.forward import simulate
 
-ARMPLAN = [sys.executable, "-m", "validate.cli"]
+ARMPLAN = [sys.executable, "-m", "cli"]
 SCENARIO = ROOT / "scenarios" / "paper_point_to_point.toml"
 
 

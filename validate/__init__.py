@@ -1,16 +1,21 @@
-"""armplan's validation: MuJoCo models of planned arms and scenes, replay of trajectories
-under inverse dynamics and forward simulation, contact and distance scans, the validation
-report, and Rerun recordings. It imports the planner; the planner never imports it."""
+"""armplan's validation: MuJoCo models of planned arms and scenes (:mod:`.mjcf`,
+:mod:`.model`, :mod:`.scene`), replay of trajectories under inverse dynamics and forward
+simulation (:mod:`.inverse`, :mod:`.forward`), contact and distance scans
+(:mod:`.contacts`), the checks and their report (:mod:`.replay`, :mod:`.report`), Rerun
+recordings (:mod:`.recording`), and one scenario planned, validated and recorded
+(:mod:`.run`). After the planner in the data flow: it imports the planner, never the other
+way round."""
 
 from .contacts import MujocoContact, contact_scan, geom_distances
 from .forward import Simulation, simulate, simulation_model
 from .inverse import MujocoDerivatives, MujocoInverse, mujoco_inverse_dynamics
 from .mjcf import arm_mjcf, geom_radius
 from .model import arm_spec, inverse_model
-from .pipeline import RunResult, run_scenario, write_report
 from .recording import record
+from .replay import validate
+from .report import DEFAULT_TOLERANCES, ValidationReport, write_report
+from .run import RunResult, run_scenario
 from .scene import Scene, prism_mesh, scene_mjcf
-from .validation import DEFAULT_TOLERANCES, ValidationReport, validate
 
 __all__ = [
     "DEFAULT_TOLERANCES",

@@ -1,29 +1,25 @@
-"""Contacts and distances in MuJoCo along a trajectory, per link and obstacle."""
+"""Contacts and distances in MuJoCo along a trajectory, per link and obstacle.
+
+Contacts are reported as the planner's :class:`planner.world.obstacles.Contact` (time, link,
+obstacle, depth), so MuJoCo's and the planner's can be compared directly."""
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from planner.world.obstacles import Contact
+
 from .scene import Scene
 
 __all__ = ["MujocoContact", "contact_scan", "geom_distances"]
 
-
-@dataclass(frozen=True)
-class MujocoContact:
-    """A contact MuJoCo's collision detection reports between a link and an obstacle."""
-
-    time: float
-    link: int  # 0-based
-    obstacle: int
-    depth: float  # [m], penetration (-dist)
+#: The contact type, under the name validation first gave it.
+MujocoContact = Contact
 
 
-def contact_scan(scene: Scene, q: ArrayLike, times: ArrayLike) -> list[MujocoContact]:
+def contact_scan(scene: Scene, q: ArrayLike, times: ArrayLike) -> list[Contact]:
     """Every arm-obstacle contact at configurations q (N, n) at ``times`` (N,) [s], from
     ``mj_collision`` after ``mj_kinematics`` (one contact per link and obstacle per time,
     the deepest)."""
@@ -45,9 +41,7 @@ def contact_scan(scene: Scene, q: ArrayLike, times: ArrayLike) -> list[MujocoCon
             if g1 in link_of and g2 in obstacle_of:
                 key = (link_of[g1], obstacle_of[g2])
                 deepest[key] = max(deepest.get(key, -np.inf), -float(c.dist))
-        out.extend(
-            MujocoContact(float(t), i, k, depth) for (i, k), depth in sorted(deepest.items())
-        )
+        out.extend(Contact(float(t), i, k, depth) for (i, k), depth in sorted(deepest.items()))
     return out
 
 

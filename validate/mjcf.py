@@ -83,17 +83,30 @@ def arm_mjcf(
     )
     ET.SubElement(default, "geom", condim="3", **LINK_CONTACT)
     meshes = list(obstacles)
+    world = ET.Element("worldbody")
     if meshes:
-        asset = ET.SubElement(root, "asset")
-        for name, verts, faces in meshes:
-            ET.SubElement(
-                asset,
-                "mesh",
-                name=name,
-                vertex=v(verts),
-                face=" ".join(str(int(i)) for i in np.asarray(faces).reshape(-1)),
-            )
-    world = ET.SubElement(root, "worldbody")
+        _add_obstacles(root, world, meshes)
+    root.append(world)
+    _add_links(world, arm)
+    ET.indent(root, space="  ")
+    text = ET.tostring(root, encoding="unicode")
+    head = f"<!-- {_escape_comment(comment)} -->\n" if comment else ""
+    return head + text + "\n"
+
+
+def _add_obstacles(
+    root: ET.Element, world: ET.Element, meshes: list[tuple[str, np.ndarray, np.ndarray]]
+) -> None:
+    """Each mesh as an asset and a static geom of the world body."""
+    asset = ET.SubElement(root, "asset")
+    for name, verts, faces in meshes:
+        ET.SubElement(
+            asset,
+            "mesh",
+            name=name,
+            vertex=v(verts),
+            face=" ".join(str(int(i)) for i in np.asarray(faces).reshape(-1)),
+        )
     for name, _, _ in meshes:
         ET.SubElement(
             world,
@@ -104,6 +117,10 @@ def arm_mjcf(
             rgba="0.55 0.55 0.6 1",
             **OBSTACLE_CONTACT,
         )
+
+
+def _add_links(world: ET.Element, arm: PlanarArm) -> None:
+    """The chain of link bodies, each with its hinge, inertial and capsule, and the tip site."""
     parent = world
     radius = geom_radius(arm)
     for i, name in enumerate(link_names(arm)):
@@ -130,10 +147,6 @@ def arm_mjcf(
         )
         parent = body
     ET.SubElement(parent, "site", name="tip", pos=v([arm.lengths[-1], 0.0, 0.0]), size=f(radius))
-    ET.indent(root, space="  ")
-    text = ET.tostring(root, encoding="unicode")
-    head = f"<!-- {_escape_comment(comment)} -->\n" if comment else ""
-    return head + text + "\n"
 
 
 def _link_rgba(i: int, n: int) -> str:

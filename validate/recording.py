@@ -24,10 +24,10 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from planner import PlanarArm, joint_positions
+from planner import Check, PlanarArm, joint_positions
 from planner.fileio import atomic_path
 
-from .validation import ValidationReport
+from .report import PLANNER_RECHECK, ValidationReport
 
 __all__ = ["blueprint", "record", "summary_markdown"]
 
@@ -125,6 +125,7 @@ def blueprint(report: ValidationReport) -> rrb.Blueprint:
 
 
 def summary_markdown(report: ValidationReport) -> str:
+    """The report as Markdown: the verdict, the plan, and one line per check."""
     sc, tr = report.scenario, report.trajectory
     lines = [
         f"# {sc.name}: {'passed' if report.passed else 'FAILED'}",
@@ -134,15 +135,14 @@ def summary_markdown(report: ValidationReport) -> str:
         "",
         f"Plan: {'success' if tr.success else 'FAILED'} ({tr.message})",
         "",
-        "| check | measured | tolerance | |",
-        "| --- | --- | --- | --- |",
+        "In MuJoCo:",
+        "",
     ]
-    for c in report.checks:
-        where = f" ({c.where})" if c.where else ""
-        lines.append(
-            f"| {c.name} | {c.measured:.3g} {c.unit}{where} | {c.tolerance:.3g} | "
-            f"{'ok' if c.passed else '**FAILED**'} |"
-        )
+    ours = [c for c in report.checks if c.name.startswith(PLANNER_RECHECK)]
+    lines += [_check_line(c) for c in report.checks if not c.name.startswith(PLANNER_RECHECK)]
+    if ours:
+        lines += ["", "The planner's own dense re-check, repeated on the file:", ""]
+        lines += [_check_line(c) for c in ours]
     e = report.energy
     lines += [
         "",
@@ -150,6 +150,11 @@ def summary_markdown(report: ValidationReport) -> str:
         f"(absolute {e['plan_abs_work']:.6g} J).",
     ]
     return "\n".join(lines)
+
+
+def _check_line(c: Check) -> str:
+    text = c.describe()
+    return f"- **{text}**" if not c.passed else f"- {text}"
 
 
 def record(report: ValidationReport, path: str | os.PathLike[str]) -> Path:

@@ -20,7 +20,7 @@ import trimesh
 from numpy.typing import NDArray
 
 from planner import PlanarArm
-from planner.obstacles import Obstacle
+from planner.world.obstacles import Obstacle
 
 from .mjcf import arm_mjcf
 

@@ -1,0 +1,32 @@
+"""``armplan plan SCENARIO.toml [-o TRAJ.npz]``: plan and print a summary."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+HELP = "plan a scenario and print a summary"
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", type=Path, help="the scenario .toml file")
+    p.add_argument("-o", "--output", type=Path, help="write the trajectory (.npz) here")
+
+
+def execute(args: argparse.Namespace) -> int:
+    from planner import load_scenario, plan
+
+    from ..common import print_rows
+    from ..present import heading, plan_rows
+    from ..progress import clear_line, progress_printer
+
+    scenario = load_scenario(args.scenario)
+    result = plan(scenario, progress=progress_printer())
+    clear_line()
+    print(heading(scenario))
+    print_rows(plan_rows(result))
+    if args.output is not None:
+        result.trajectory.save(args.output)
+        state = "" if result.success else " (marked failed)"
+        print(f"  wrote {args.output}{state}")
+    return 0 if result.success else 1

@@ -1,0 +1,74 @@
+"""``armplan validate SCENARIO.toml TRAJ.npz``: replay a trajectory in MuJoCo, run every
+check, optionally write the report and a recording."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+
+from ..common import UsageError
+
+HELP = "replay a trajectory in MuJoCo and check it"
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", type=Path, help="the scenario .toml file")
+    p.add_argument("trajectory", type=Path, help="the trajectory .npz file")
+    p.add_argument("--report", type=Path, help="write the report (.json) here")
+    p.add_argument("--rrd", type=Path, help="write a Rerun recording (.rrd) here")
+    p.add_argument(
+        "--tolerance",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a check's tolerance (repeatable), e.g. torque.dense=1e-8",
+    )
+
+
+def tolerances(items: Sequence[str]) -> dict[str, float]:
+    """``NAME=VALUE`` items as a tolerance table, each name a check's, each value >= 0."""
+    from validate import DEFAULT_TOLERANCES
+
+    out = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or name not in DEFAULT_TOLERANCES:
+            raise UsageError(
+                f"--tolerance {item!r}: expected NAME=VALUE with NAME one of "
+                f"{', '.join(DEFAULT_TOLERANCES)}"
+            )
+        try:
+            x = float(value)
+        except ValueError:
+            raise UsageError(f"--tolerance {item!r}: {value!r} is not a number") from None
+        if not x >= 0 or x == float("inf"):
+            raise UsageError(f"--tolerance {item!r}: must be a finite number >= 0")
+        out[name] = x
+    return out
+
+
+def execute(args: argparse.Namespace) -> int:
+    import mujoco
+
+    from planner import load_scenario, load_trajectory
+    from validate import record, validate, write_report
+
+    from ..common import print_rows
+    from ..present import validation_rows
+    from ..progress import clear_line, progress_printer
+
+    limits = tolerances(args.tolerance)
+    scenario = load_scenario(args.scenario)
+    trajectory = load_trajectory(args.trajectory)
+    report = validate(scenario, trajectory, limits, progress=progress_printer())
+    clear_line()
+    print(f"{scenario.name}: {args.trajectory} checked in MuJoCo {mujoco.__version__}")
+    print_rows(validation_rows(report))
+    if args.report is not None:
+        write_report(report, args.report)
+        print(f"  wrote {args.report}")
+    if args.rrd is not None:
+        record(report, args.rrd)
+        print(f"  wrote {args.rrd}")
+    return 0 if report.passed else 1

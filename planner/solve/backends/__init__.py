@@ -1,0 +1,29 @@
+"""Solver backends behind one seam (:mod:`.base`): each adapter turns
+:class:`~.base.NlpFunctions` into a :class:`~.base.BackendResult`. To add a backend, write a
+:class:`~.base.Backend` subclass in its own module and register it in :data:`BACKENDS`."""
+
+from __future__ import annotations
+
+from .base import Backend, BackendResult, Monitor, NlpFunctions, SolverSettings
+from .slsqp import SlsqpBackend
+
+__all__ = [
+    "BACKENDS",
+    "Backend",
+    "BackendResult",
+    "Monitor",
+    "NlpFunctions",
+    "SolverSettings",
+    "get_backend",
+]
+
+#: Backends by the name a scenario gives them.
+BACKENDS: dict[str, type[Backend]] = {SlsqpBackend.name: SlsqpBackend}
+
+
+def get_backend(name: str) -> Backend:
+    """A new instance of the backend called ``name``."""
+    try:
+        return BACKENDS[name]()
+    except KeyError:
+        raise ValueError(f"unknown solver {name!r}; known: {', '.join(BACKENDS)}") from None

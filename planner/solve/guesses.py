@@ -1,0 +1,196 @@
+"""Initial guesses for the solver: inverse-kinematics branches of the goal joined to the
+start by minimum-jerk joint motion (detouring around obstacles when the straight motion
+would hit one), and inverse kinematics tracked along a path.
+
+The arm is redundant, so the plan's objective has local minima; the planner solves from
+several of these guesses and keeps the best feasible plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._text import vector_text
+from ..errors import PlanError
+from ..model.arm import PlanarArm
+from ..model.ik import ik_branches, solve_ik
+from ..motion.profiles import along_path, minimum_jerk, minimum_jerk_blend, with_via
+from ..spec.scenario import Scenario
+from ..spec.task import PathTask, PointToPointTask
+from ..world.obstacles import ObstacleSet
+from ..world.paths import TipPath
+from .rrt import connect
+
+__all__ = ["Guess", "avoided_obstacles", "detours", "initial_guesses", "track_path"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Guess:
+    """An initial joint motion: ``q`` (len(t), n) [rad] at times ``t`` [s], and a label."""
+
+    label: str
+    t: Array
+    q: Array
+
+
+def avoided_obstacles(scenario: Scenario) -> ObstacleSet | None:
+    """The obstacles to plan around, or None (none, or ``avoid_obstacles`` is false)."""
+    if scenario.obstacles and scenario.options.avoid_obstacles:
+        return scenario.obstacle_set
+    return None
+
+
+def initial_guesses(scenario: Scenario) -> list[Guess]:
+    """The initial joint motions the planner starts from, at most ``options.starts`` (more
+    only to give every IK branch one): one per IK branch of the goal (or per start
+    configuration of a path), nearest the start first. With obstacles, goal configurations
+    in collision are dropped and motions that would hit an obstacle are replaced by detours
+    through sampled via points.
+
+    Raises:
+        PlanError: when no guess exists (no IK solution clear of the obstacles).
+    """
+    if isinstance(scenario.task, PointToPointTask):
+        return _point_to_point(scenario, scenario.task)
+    return _path(scenario, scenario.task)  # type: ignore[arg-type]
+
+
+def _is_free(scenario: Scenario, q: Array) -> bool:
+    """Whether configuration q (n,) keeps the margin from the obstacles to avoid."""
+    obstacles = avoided_obstacles(scenario)
+    margin = scenario.options.margin
+    return obstacles is None or bool(obstacles.clearance(scenario.arm, q).min() >= margin)
+
+
+def _motions(scenario: Scenario, q0: Array, q1: Array, label: str, k: int) -> list[Guess]:
+    """Up to k motions from q0 to q1: the minimum-jerk one, or detours around obstacles."""
+    obstacles = avoided_obstacles(scenario)
+    if obstacles is None:
+        t, q = minimum_jerk(q0, q1, scenario.duration)
+        return [Guess(label, t, q)]
+    found = detours(scenario.arm, obstacles, q0, q1, scenario.duration, scenario.options.margin, k)
+    return [Guess(label + note, t, q) for t, q, _, note in found]
+
+
+def _point_to_point(scenario: Scenario, task: PointToPointTask) -> list[Guess]:
+    arm, count = scenario.arm, scenario.options.starts
+    if task.q_goal is not None:
+        return _motions(scenario, task.q_start, task.q_goal, "minimum jerk to q_goal", count)
+    branches = ik_branches(arm, task.goal, task.q_start, 2 * count, task.goal_angle)  # type: ignore[arg-type]
+    branches = [b for b in branches if _is_free(scenario, b)][:count]
+    if not branches:
+        raise PlanError(
+            "no inverse-kinematics solution reaches task.goal within the joint limits"
+            + (" and clear of the obstacles" if avoided_obstacles(scenario) is not None else "")
+        )
+    per_branch = max(1, count // len(branches))
+    guesses: list[Guess] = []
+    for i, qg in enumerate(branches):
+        label = f"IK branch {i + 1}, q(T) = {vector_text(qg)} rad"
+        guesses += _motions(scenario, task.q_start, qg, label, per_branch)
+    return guesses[: max(count, len(branches))]
+
+
+def _path(scenario: Scenario, task: PathTask) -> list[Guess]:
+    arm, count, path = scenario.arm, scenario.options.starts, task.path
+    if task.q_start is not None:
+        starts = [task.q_start]
+    else:
+        seeds = ik_branches(arm, path.start, np.zeros(arm.n), 2 * count)
+        starts = [s for s in seeds if _is_free(scenario, s)][:count]
+        if not starts:
+            raise PlanError(
+                "no inverse-kinematics solution puts the tip on the path's start"
+                + (" clear of the obstacles" if avoided_obstacles(scenario) is not None else "")
+            )
+    guesses = []
+    for q0 in starts:
+        tracked = track_path(arm, path, q0, scenario.duration)
+        label = f"path tracked from q(0) = {vector_text(q0)} rad"
+        if tracked is None:
+            # IK lost the path (a singularity or a limit): fall back to a straight motion
+            # to the end; the solver pulls it onto the path.
+            ends = ik_branches(arm, path.end, q0, 1)
+            if not ends:
+                continue
+            t, q = minimum_jerk(q0, ends[0], scenario.duration)
+            label = f"minimum jerk from q(0) = {vector_text(q0)} rad (tracking failed)"
+        else:
+            t, q = tracked
+        guesses.append(Guess(label, t, q))
+    if not guesses:
+        raise PlanError("no initial guess reaches the path's end")
+    return guesses
+
+
+def track_path(
+    arm: PlanarArm, path: TipPath, q_start: Array, duration: float, count: int = 61
+) -> tuple[Array, Array] | None:
+    """Joint motion whose tip follows ``path`` with minimum-jerk timing, by IK at ``count``
+    points each seeded with the previous solution: (t, q), or None if IK fails on the way."""
+    t = np.linspace(0.0, duration, count)
+    sigma = path.length * minimum_jerk_blend(t / duration)
+    pts = path.point(sigma)
+    qs = [np.asarray(q_start, dtype=float)]
+    for p in pts[1:]:
+        q = solve_ik(arm, p, qs[-1])
+        if q is None or np.max(np.abs(q - qs[-1])) > 1.0:
+            return None
+        qs.append(q)
+    return t, np.array(qs)
+
+
+def detours(
+    arm: PlanarArm,
+    obstacles: ObstacleSet,
+    q0: Array,
+    q1: Array,
+    duration: float,
+    required: float,
+    count: int,
+    candidates: int = 96,
+) -> list[tuple[Array, Array, float, str]]:
+    """Up to ``count`` collision-avoiding motions from q0 to q1: the straight minimum-jerk
+    motion if it keeps ``required`` clearance [m], else via points found by a quick
+    sampling search in joint space around its midpoint (offsets of growing size, seeded
+    deterministically), ranked by how much they penetrate and then by the detour's size.
+    Each entry is (t, q, penetration, label) with penetration the summed clearance shortfall
+    [m] over 41 sample times."""
+    t, q = minimum_jerk(q0, q1, duration, 41)
+    shortfall = np.maximum(required - obstacles.nearest_clearance(arm, q, required), 0.0).sum()
+    if shortfall == 0.0:
+        return [(t, q, 0.0, "")]
+    rng = np.random.default_rng(2024)
+    mid = 0.5 * (np.asarray(q0) + np.asarray(q1))
+    scales = np.repeat([0.25, 0.5, 1.0, 1.5], candidates // 4)
+    offsets = rng.normal(size=(len(scales), arm.n)) * scales[:, None]
+    vias = mid + offsets
+    t, qs = with_via(q0, q1, vias, duration, 41)  # (C, 41, n)
+    c = obstacles.nearest_clearance(arm, qs, required)  # (C, 41, n)
+    pen = np.maximum(required - c, 0.0).sum(axis=(1, 2))
+    size = np.abs(offsets).sum(axis=1)
+    order = np.lexsort((size, pen))
+    out = [
+        (
+            t,
+            qs[i],
+            float(pen[i]),
+            f", detour via {vector_text(vias[i])} rad"
+            + (", still colliding" if pen[i] > 0 else ""),
+        )
+        for i in order[:count]
+    ]
+    if pen[order[0]] > 0:
+        # No single via point clears the obstacles: search joint space for a free path,
+        # with room to spare for the smoothing that fitting it into the basis does.
+        spare = 0.5 * max(arm.link_radius, 0.01 * arm.reach)
+        path = connect(arm, obstacles, q0, q1, required + spare)
+        if path is not None:
+            tp, qp = along_path(path, duration, 81)
+            out.insert(0, (tp, qp, 0.0, f", sampled joint-space path ({len(path)} waypoints)"))
+    return out[:count]

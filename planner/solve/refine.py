@@ -1,0 +1,107 @@
+"""Refinement: where the dense re-check finds a constraint failing between samples, those
+times become extra constraint nodes and the problem is solved again from the current plan.
+
+A violation between samples usually sits on a stretch where the constraint is active (a link
+sliding along an obstacle, the tip along the corridor's edge), so the dense points around
+each worst point are added, not the point alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..check import Check
+from ..nlp.build import build_problem
+from ..nlp.problem import TrajectoryProblem
+from ..spec.scenario import Scenario
+from .attempt import Attempt, solve_attempt
+from .backends import Backend, SolverSettings
+from .guesses import avoided_obstacles
+from .recheck import plan_checks
+
+__all__ = ["Refinement", "dense_checks", "refine"]
+
+Array = NDArray[np.float64]
+
+#: Dense-grid steps either side of a failing time that become nodes with it.
+AROUND = 5
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """The plan after refinement.
+
+    Attributes:
+        attempt: the last solve. problem: its problem (nodes included).
+        checks: the dense re-checks of the final plan.
+        rounds: rounds that added nodes. iterations, evaluations: theirs, summed.
+    """
+
+    attempt: Attempt
+    problem: TrajectoryProblem
+    checks: list[Check]
+    rounds: int
+    iterations: int
+    evaluations: int
+
+
+def dense_checks(scenario: Scenario, problem: TrajectoryProblem, x: Array) -> list[Check]:
+    """:func:`~.recheck.plan_checks` of the variables x (nx,) of ``problem``."""
+    lay = problem.layout
+    return plan_checks(scenario, lay.basis, x.reshape(lay.K, lay.n))
+
+
+def _failing_times(scenario: Scenario, checks: list[Check]) -> set[float]:
+    """The dense-grid times around every failing check's worst points."""
+    opts, T = scenario.options, scenario.duration
+    step = T / (opts.dense_factor * (opts.samples - 1))
+    around = step * np.arange(-AROUND, AROUND + 1)
+    return {
+        float(x)
+        for c in checks
+        if not c.passed
+        for t in c.times
+        for x in np.clip(t + around, 0.0, T)
+    }
+
+
+def refine(
+    scenario: Scenario,
+    problem: TrajectoryProblem,
+    best: Attempt,
+    objective_scale: float,
+    backend: Backend,
+    settings: SolverSettings,
+    say: Callable[[str], None],
+) -> Refinement:
+    """Refine ``best``, the winning attempt on ``problem``, up to ``options.refinements``
+    rounds, while it stays feasible at its nodes and some check fails between them."""
+    opts = scenario.options
+    checks = dense_checks(scenario, problem, best.x)
+    extra: set[float] = set()
+    rounds = iterations = evaluations = 0
+    while rounds < opts.refinements and best.feasible(opts.feasibility_tolerance):
+        new_times = _failing_times(scenario, checks) - extra
+        if not new_times:
+            break
+        extra |= new_times
+        rounds += 1
+        problem = build_problem(
+            scenario.arm,
+            scenario.task,
+            opts,
+            scenario.duration,
+            extra_times=sorted(extra),
+            obstacles=avoided_obstacles(scenario),
+        )
+        problem.objective_scale = objective_scale
+        best = solve_attempt(problem, best.x, base=problem.maps, backend=backend, settings=settings)
+        iterations += best.iterations
+        evaluations += best.evaluations
+        checks = dense_checks(scenario, problem, best.x)
+        say(f"refinement {rounds}: {len(extra)} check points added, J = {best.objective:.6g}")
+    return Refinement(best, problem, checks, rounds, iterations, evaluations)
