@@ -65,10 +65,19 @@ def plan_rows(result: PlanResult) -> Rows:
     return rows
 
 
+def _validation(report: ValidationReport) -> str:
+    """The validation's verdict against what the scenario asks."""
+    if report.passed:
+        return "passed"
+    failed = ", ".join(c.name for c in report.failed)
+    if report.outcome().ok:
+        return f"{failed} failed, as the scenario asks (obstacles ignored while planning)"
+    return "FAILED: " + failed
+
+
 def validation_rows(report: ValidationReport) -> Rows:
     """The verdict, then one row per check."""
-    failed = ", ".join(c.name for c in report.failed)
-    rows = [("validation", "passed" if report.passed else "FAILED: " + failed)]
+    rows = [("validation", _validation(report))]
     rows += [(c.name, c.summary()) for c in report.checks]
     return rows
 
@@ -92,8 +101,7 @@ def run_rows(run: RunResult) -> Rows:
         rows.append(
             ("MuJoCo contacts", f"{int(c.measured)}" + (f" ({c.where})" if c.where else ""))
         )
-    failed = [c.name for c in rep.failed]
-    rows.append(("validation", "passed" if not failed else "FAILED: " + ", ".join(failed)))
+    rows.append(("validation", _validation(rep)))
     rows.append(("verdict", run.verdict))
     rows.append(("files", f"{run.trajectory_path}, {run.report_path}, {run.recording_path}"))
     return rows

@@ -51,6 +51,15 @@ def arms_and_states(draw, n_min: int = 1, n_max: int = 8, N: int = 5):
     return (arm, *random_states(rng, n, N))
 
 
+def _toml_char(c: str) -> str:
+    """A character inside a TOML basic string."""
+    if c in '"\\':
+        return "\\" + c
+    if ord(c) < 32 or ord(c) == 127:
+        return f"\\u{ord(c):04x}"
+    return c
+
+
 def toml_dumps(data: dict) -> str:
     """A minimal TOML writer for test scenarios: scalars, lists of scalars or of lists,
     inline tables for dicts inside a table, tables and arrays of tables at the top."""
@@ -67,7 +76,7 @@ def toml_dumps(data: dict) -> str:
                 return "inf" if v > 0 else "-inf"
             return repr(v)
         if isinstance(v, str):
-            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+            return '"' + "".join(_toml_char(c) for c in v) + '"'
         if isinstance(v, (list, tuple)):
             return "[" + ", ".join(value(x) for x in v) + "]"
         if isinstance(v, dict):

@@ -188,5 +188,8 @@ def test_starts_that_cannot_win_are_stopped_early():
     assert len(result.starts) == 4 and result.starts[0].feasible and not notes[0]
     assert sum("converging to the plan of start 1" in n for n in notes) >= 1
     assert any("over 10x the best" in n for n in notes)
-    # One progress line per start, in order.
-    assert [line.split(":")[0] for line in lines] == [f"start {k}/4" for k in range(1, 5)]
+    # A line as each start ends, in order (and maybe lines from inside a solve before it).
+    ends = [line for line in lines if line.endswith(("feasible", "infeasible"))]
+    assert [line.split(":")[0] for line in ends] == [f"start {k}/4" for k in range(1, 5)]
+    starts = [int(line.split("/")[0].split()[-1]) for line in lines]
+    assert starts == sorted(starts)

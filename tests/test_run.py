@@ -57,9 +57,12 @@ def test_run_cli_prints_one_table(tmp_path):
     assert (tmp_path / "paper_point_to_point.rrd").exists()
 
 
-def test_demo_runs_the_paper_cases(tmp_path):
+def test_demo_runs_the_paper_cases_leaving_committed_files_alone():
+    """The README's first command: ``armplan demo`` as given (its default folder,
+    recordings/latest/, is ignored by git), so the committed recordings do not change."""
+    committed = {p: p.read_bytes() for p in (ROOT / "recordings").glob("paper_*")}
     r = subprocess.run(
-        [sys.executable, "-m", "cli", "demo", "--out", str(tmp_path)],
+        [sys.executable, "-m", "cli", "demo"],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -72,4 +75,8 @@ def test_demo_runs_the_paper_cases(tmp_path):
     assert set(body) == {p.stem for p in (ROOT / "scenarios").glob("paper_*.toml")}
     assert "collides, as asked" in body["paper_p2p_no_avoidance"]
     assert all(body[k].rstrip().endswith("ok") for k in body if k != "paper_p2p_no_avoidance")
-    assert len(list(tmp_path.glob("paper_*.rrd"))) == len(body)
+    latest = ROOT / "recordings" / "latest"
+    assert all((latest / f"{k}.rrd").exists() for k in body)
+    assert {p: p.read_bytes() for p in (ROOT / "recordings").glob("paper_*")} == committed
+    ignored = subprocess.run(["git", "check-ignore", "-q", str(latest / "x.rrd")], cwd=ROOT)
+    assert ignored.returncode == 0

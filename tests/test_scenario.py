@@ -183,7 +183,8 @@ def test_bad_scenarios_name_the_key(dotted, value, message):
                 "start_angle": 0.0,
                 "end_angle": 7.0,
             },
-            "task.path.end_angle must differ from start_angle",
+            "task.path.end_angle must be within one turn (2 pi) of task.path.start_angle, "
+            "got 0.0 and 7.0",
         ),
         (
             "task.q_start",

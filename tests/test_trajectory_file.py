@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 
 import numpy as np
 import pytest
@@ -77,7 +78,11 @@ def _contents(path):
     ("mutate", "message"),
     [
         (lambda d: d.pop("tau"), "missing tau"),
-        (lambda d: d.update(q=d["q"][:, :1]), "qd must have shape"),
+        (
+            lambda d: d.update(q=d["q"][:, :1]),
+            "q must have shape (101, 2) (101 times of t, 2 joints of the coefficients), "
+            "got (101, 1)",
+        ),
         (lambda d: d.update(tip=d["tip"][:-1]), "tip must have shape"),
         (
             lambda d: d.update(qdd=np.where(d["qdd"] == d["qdd"][3, 0], np.nan, d["qdd"])),
@@ -98,7 +103,7 @@ def test_malformed_files_are_refused(traj, tmp_path, mutate, message):
     d = _contents(tmp_path / "good.npz")
     mutate(d)
     _write(tmp_path / "bad.npz", **d)
-    with pytest.raises(TrajectoryFileError, match=message.replace("(", r"\(")):
+    with pytest.raises(TrajectoryFileError, match=re.escape(message)):
         load_trajectory(tmp_path / "bad.npz")
 
 

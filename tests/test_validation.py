@@ -124,7 +124,9 @@ def test_a_plan_that_hits_an_obstacle_fails_the_contact_check(tmp_path):
         "--rrd",
         str(tmp_path / "r.rrd"),
     )
-    assert r.returncode == 1
+    # The scenario asks to ignore the obstacle: colliding is its outcome, so exit 0.
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "contacts failed, as the scenario asks" in r.stdout
     failed, data = failed_checks(tmp_path / "r.json")
     assert failed == {"contacts"}
     assert data["contacts_total"] > 0 and data["contacts"][0]["obstacle"] == "box"

@@ -6,6 +6,7 @@ recordings (:mod:`.recording`), and one scenario planned, validated and recorded
 (:mod:`.run`). After the planner in the data flow: it imports the planner, never the other
 way round."""
 
+from . import mujoco_log  # noqa: F401  (keeps MuJoCo's log file and warnings quiet)
 from .contacts import MujocoContact, contact_scan, geom_distances
 from .forward import Simulation, simulate, simulation_model
 from .inverse import MujocoDerivatives, MujocoInverse, mujoco_inverse_dynamics

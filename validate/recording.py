@@ -128,7 +128,7 @@ def summary_markdown(report: ValidationReport) -> str:
     """The report as Markdown: the verdict, the plan, and one line per check."""
     sc, tr = report.scenario, report.trajectory
     lines = [
-        f"# {sc.name}: {'passed' if report.passed else 'FAILED'}",
+        f"# {sc.name}: {report.outcome().verdict}",
         "",
         f"{sc.task.describe()}, {sc.duration:g} s, {sc.arm.n} joints, {tr.basis} basis, "
         f"objective {tr.objective} = {tr.objective_value:.6g}",
@@ -157,12 +157,16 @@ def _check_line(c: Check) -> str:
     return f"- **{text}**" if not c.passed else f"- {text}"
 
 
-def record(report: ValidationReport, path: str | os.PathLike[str]) -> Path:
-    """Write the recording of ``report`` to ``path`` (.rrd), atomically."""
+def record(
+    report: ValidationReport, path: str | os.PathLike[str], recording_id: str | None = None
+) -> Path:
+    """Write the recording of ``report`` to ``path`` (.rrd), atomically; its recording id is
+    ``recording_id`` (default ``armplan-<file stem>``)."""
     sc = report.scenario
     out = Path(path)
     with atomic_path(out, suffix=".rrd") as tmp:
-        rec = rr.RecordingStream("armplan", recording_id=f"armplan-{sc.name}")
+        rid = recording_id or f"armplan-{sc.file_stem}"
+        rec = rr.RecordingStream("armplan", recording_id=rid)
         rec.save(tmp, default_blueprint=blueprint(report))
         _log_static(rec, report)
         _log_motion(rec, report)

@@ -14,6 +14,8 @@ Checks (names as in the report; each tolerance has a default and can be set):
   (relative to the work done in absolute value).
 * with obstacles: ``contacts`` -- MuJoCo's arm-obstacle contacts on the dense grid (a count);
   ``clearance.agreement`` -- the planner's clearance against ``mj_geomDistance`` [m].
+* ``mujoco.warnings`` -- how many warnings MuJoCo gave (instabilities, bad values): none
+  may (the first is in ``where``).
 * ``plan.*`` -- the planner's own dense re-check run again on the file (goal or path, every
   limit, and when the plan avoids obstacles its certified clearance and the exact test): not
   independent of the planner (:mod:`.report`).
@@ -43,6 +45,7 @@ from planner.errors import ScenarioError
 from planner.solve.recheck import dense_times, plan_checks
 from planner.world.obstacles import Contact
 
+from . import mujoco_log
 from .contacts import contact_scan, geom_distances
 from .forward import Simulation, simulate
 from .inverse import MujocoInverse
@@ -64,32 +67,36 @@ def validate(
     t0 = time.perf_counter()
     say = progress or (lambda _m: None)
     tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
-    arm = scenario.arm
     checks = _file_checks(scenario, trajectory, tol)
     td = dense_times(trajectory.duration, trajectory.samples, scenario.options.dense_factor)
     basis = trajectory.basis_object()
-    qD, qdD, qddD = basis.evaluate(trajectory.coefficients, td)
-    say("torques against mj_inverse")
-    torque, tau_mj = _torque_checks(scenario, trajectory, td, (qD, qdD, qddD), tol)
-    say("forward simulation (RK4)")
-    sim = simulate(arm, trajectory)
-    energy = _energy(scenario, trajectory, sim)
-    forward = _forward_checks(trajectory, sim, energy, tol)
+    dense = basis.evaluate(trajectory.coefficients, td)
     contacts: list[Contact] = []
     clearance = None
-    obstacle: list[Check] = []
-    if scenario.obstacles:
-        say("contacts and distances in MuJoCo")
-        obstacle, contacts, clearance = _obstacle_checks(scenario, qD, td, tol)
+    with mujoco_log.collect() as warnings:
+        say("torques against mj_inverse")
+        torque, tau_mj = _torque_checks(scenario, trajectory, td, dense, tol)
+        say("forward simulation (RK4)")
+        sim = simulate(scenario.arm, trajectory)
+        energy = _energy(scenario, trajectory, sim)
+        checks += torque + _forward_checks(trajectory, sim, energy, tol)
+        if scenario.obstacles:
+            say("contacts and distances in MuJoCo")
+            obstacle, contacts, clearance = _obstacle_checks(scenario, dense[0], td, tol)
+            checks += obstacle
+    first = f"first: {warnings[0]}" if warnings else ""
+    checks.append(
+        Check("mujoco.warnings", float(len(warnings)), tol["mujoco.warnings"], "warnings", first)
+    )
     say("constraints on the dense grid")
-    recheck = [
+    checks += [
         Check(PLANNER_RECHECK + c.name, c.measured, c.tolerance, c.unit, c.where)
         for c in plan_checks(scenario, basis, trajectory.coefficients)
     ]
     return ValidationReport(
         scenario,
         trajectory,
-        checks + torque + forward + obstacle + recheck,
+        checks,
         tau_mj,
         sim,
         contacts,

@@ -27,7 +27,13 @@ from planner.world.obstacles import Contact
 
 from .forward import Simulation
 
-__all__ = ["DEFAULT_TOLERANCES", "PLANNER_RECHECK", "ValidationReport", "write_report"]
+__all__ = [
+    "DEFAULT_TOLERANCES",
+    "PLANNER_RECHECK",
+    "Outcome",
+    "ValidationReport",
+    "write_report",
+]
 
 Array = NDArray[np.float64]
 
@@ -42,10 +48,25 @@ DEFAULT_TOLERANCES: dict[str, float] = {
     "energy": 1e-6,
     "contacts": 0.0,
     "clearance.agreement": 1e-6,
+    "mujoco.warnings": 0.0,
 }
 
 #: Prefix of the checks that repeat the planner's own dense re-check.
 PLANNER_RECHECK = "plan."
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Whether a plan and its validation ended as the scenario asks (the rule behind every
+    command's exit status), and a verdict for people.
+
+    The scenario asks for a feasible plan that passes every check, except that a scenario
+    planned without avoidance (``planner.avoid_obstacles = false``) asks for a motion that
+    may collide: there, failing the ``contacts`` check and nothing else is as asked.
+    """
+
+    ok: bool
+    verdict: str
 
 
 @dataclass
@@ -84,6 +105,17 @@ class ValidationReport:
 
     def check(self, name: str) -> Check | None:
         return next((c for c in self.checks if c.name == name), None)
+
+    def outcome(self) -> Outcome:
+        """The plan (as its file records it) and this report against what the scenario
+        asks (:class:`Outcome`)."""
+        sc, planned = self.scenario, self.trajectory.success
+        failed = [c.name for c in self.failed]
+        if sc.obstacles and not sc.options.avoid_obstacles and planned and failed == ["contacts"]:
+            return Outcome(True, "collides, as asked (obstacles ignored)")
+        if planned and not failed:
+            return Outcome(True, "ok")
+        return Outcome(False, "FAILED: " + ", ".join(([] if planned else ["plan"]) + failed))
 
     def as_dict(self) -> dict[str, Any]:
         """The report as plain data (:func:`write_report` writes it as JSON, non-finite

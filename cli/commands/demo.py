@@ -1,13 +1,21 @@
-"""``armplan demo``: run every ``paper_*.toml`` scenario and print one table."""
+"""``armplan demo``: run every ``paper_*.toml`` scenario and print one table.
+
+A scenario that cannot be read is a row of the table with its message; the others still
+run. Exit status: 2 when some scenario was invalid (after the others have run), else 0 when
+every case ends as its scenario asks, 1 when not.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from ..common import UsageError
+from ..common import DEFAULT_OUT, UsageError, add_common
 
+#: The modules the command needs, imported before it runs (with interrupts held).
+MODULES = ("planner.spec.loader", "planner.solve.plan", "validate")
 HELP = "run every scenarios/paper_*.toml and tabulate them"
+HEAD = ("case", "objective", "solve", "torque vs MuJoCo", "contacts", "tracking", "verdict")
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -20,46 +28,69 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--out",
         type=Path,
-        default=Path("recordings"),
-        help="where to write their files (default: recordings)",
+        default=Path(DEFAULT_OUT),
+        help=f"where to write their files (default: {DEFAULT_OUT}; missing folders are created)",
     )
+    add_common(p)
 
 
 def execute(args: argparse.Namespace) -> int:
-    from planner import load_scenario
+    from planner import ArmplanError, load_scenario
     from validate import run_scenario
+    from validate.run import run_paths
 
-    from ..progress import clear_line, progress_printer
+    from ..outputs import Output, check_outputs
+    from ..progress import Progress
 
     files = sorted(Path(args.scenarios).glob("paper_*.toml"))
     if not files:
         raise UsageError(f"demo: no paper_*.toml scenarios in {args.scenarios}")
-    show = progress_printer()
-    rows = []
-    ok = True
-    for i, f in enumerate(files):
-        scenario = load_scenario(f)
-        step = (lambda m, i=i: show(f"[{i + 1}/{len(files)}] {m}")) if show else None
+    cases = []
+    for f in files:
+        try:
+            scenario = load_scenario(f)
+        except ArmplanError as exc:
+            cases.append((f, None, str(exc)))
+            continue
+        npz, js, rrd = run_paths(scenario, args.out)
+        kinds = ((npz, "trajectory"), (js, "report"), (rrd, "recording"))
+        check_outputs([Output(p, k) for p, k in kinds], [f], args.force)
+        cases.append((f, scenario, ""))
+    progress = Progress(quiet=args.quiet)
+    rows, ok, invalid = [], True, False
+    for i, (f, scenario, error) in enumerate(cases):
+        if scenario is None:
+            rows.append((f.stem, *["-"] * 5, f"INVALID: {error}"))
+            invalid = True
+            continue
+        step = lambda m, i=i: progress(f"[{i + 1}/{len(cases)}] {m}")  # noqa: E731
         run = run_scenario(scenario, args.out, progress=step)
-        rep = run.report
-        torque = max(rep.check("torque.samples").measured, rep.check("torque.dense").measured)  # type: ignore[union-attr]
-        contacts = rep.check("contacts")
-        rows.append(
-            (
-                scenario.name,
-                f"{run.plan.objective:.4g} {run.plan.unit}",
-                f"{run.plan.wall_time * 1e3:.0f} ms",
-                f"{torque:.1e}",
-                "-" if contacts is None else f"{int(contacts.measured)}",
-                f"{rep.check('forward.tracking').measured:.1e} rad",  # type: ignore[union-attr]
-                run.verdict,
-            )
-        )
+        rows.append(_row(run))
         ok &= run.ok
-    clear_line()
-    head = ("case", "objective", "solve", "torque vs MuJoCo", "contacts", "tracking", "verdict")
-    widths = [max(len(str(r[k])) for r in [head, *rows]) for k in range(len(head))]
-    for r in [head, *rows]:
+    progress.done()
+    _print_table(rows)
+    first = next((r[0] for r in rows if not r[-1].startswith("INVALID")), None)
+    if first is not None:
+        print(f"recordings in {args.out}/ (open one with: rerun {args.out}/{first}.rrd)")
+    return 2 if invalid else (0 if ok else 1)
+
+
+def _row(run) -> tuple[str, ...]:
+    rep = run.report
+    torque = max(rep.check("torque.samples").measured, rep.check("torque.dense").measured)
+    contacts = rep.check("contacts")
+    return (
+        run.scenario.file_stem,
+        f"{run.plan.objective:.4g} {run.plan.unit}",
+        f"{run.plan.wall_time * 1e3:.0f} ms",
+        f"{torque:.1e}",
+        "-" if contacts is None else f"{int(contacts.measured)}",
+        f"{rep.check('forward.tracking').measured:.1e} rad",
+        run.verdict,
+    )
+
+
+def _print_table(rows: list[tuple[str, ...]]) -> None:
+    widths = [max(len(str(r[k])) for r in [HEAD, *rows]) for k in range(len(HEAD))]
+    for r in [HEAD, *rows]:
         print("  ".join(str(x).ljust(w) for x, w in zip(r, widths, strict=True)).rstrip())
-    print(f"recordings in {args.out}/ (open one with: rerun {args.out}/{rows[0][0]}.rrd)")
-    return 0 if ok else 1

@@ -6,8 +6,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..common import UsageError, count
+from ..common import UsageError, add_common, count
 
+#: The modules the command needs, imported before it runs (with interrupts held).
+MODULES = ("planner.spec.loader", "validate")
 HELP = "write the MJCF model of a scenario's scene (arm and obstacle prisms), or of the paper's arm"
 
 PAPER_COMMENT = (
@@ -20,7 +22,14 @@ PAPER_COMMENT = (
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, nargs="?", help="the scenario .toml file")
     p.add_argument("--paper-arm", action="store_true", help="the paper's 3R arm alone")
-    p.add_argument("-o", "--output", type=Path, required=True, help="the .xml file to write")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        required=True,
+        help="the .xml file to write (missing folders are created)",
+    )
+    add_common(p)
 
 
 def execute(args: argparse.Namespace) -> int:
@@ -28,8 +37,12 @@ def execute(args: argparse.Namespace) -> int:
     from planner.fileio import atomic_write_text
     from validate import arm_mjcf, scene_mjcf
 
+    from ..outputs import Output, check_outputs
+
     if args.paper_arm == (args.scenario is not None):
         raise UsageError("model: give a scenario file or --paper-arm (not both)")
+    inputs = [args.scenario] if args.scenario is not None else []
+    check_outputs([Output(args.output, "model")], inputs, args.force)
     if args.paper_arm:
         text = arm_mjcf(paper_arm(), model_name="arm3r", comment=PAPER_COMMENT)
     else:

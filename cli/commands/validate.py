@@ -7,16 +7,22 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..common import UsageError
+from ..common import UsageError, add_common
 
+#: The modules the command needs, imported before it runs (with interrupts held).
+MODULES = ("planner.spec.loader", "planner.motion.trajectory_file", "validate")
 HELP = "replay a trajectory in MuJoCo and check it"
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="the scenario .toml file")
     p.add_argument("trajectory", type=Path, help="the trajectory .npz file")
-    p.add_argument("--report", type=Path, help="write the report (.json) here")
-    p.add_argument("--rrd", type=Path, help="write a Rerun recording (.rrd) here")
+    p.add_argument(
+        "--report", type=Path, help="write the report (.json) here (missing folders are created)"
+    )
+    p.add_argument(
+        "--rrd", type=Path, help="write a Rerun recording (.rrd) here (missing folders are created)"
+    )
     p.add_argument(
         "--tolerance",
         action="append",
@@ -24,6 +30,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="set a check's tolerance (repeatable), e.g. torque.dense=1e-8",
     )
+    add_common(p)
 
 
 def tolerances(items: Sequence[str]) -> dict[str, float]:
@@ -55,14 +62,19 @@ def execute(args: argparse.Namespace) -> int:
     from validate import record, validate, write_report
 
     from ..common import print_rows
+    from ..outputs import Output, check_outputs
     from ..present import validation_rows
-    from ..progress import clear_line, progress_printer
+    from ..progress import Progress
 
     limits = tolerances(args.tolerance)
+    outputs = [Output(args.report, "report")] if args.report is not None else []
+    outputs += [Output(args.rrd, "recording")] if args.rrd is not None else []
+    check_outputs(outputs, [args.scenario, args.trajectory], args.force)
     scenario = load_scenario(args.scenario)
     trajectory = load_trajectory(args.trajectory)
-    report = validate(scenario, trajectory, limits, progress=progress_printer())
-    clear_line()
+    progress = Progress(quiet=args.quiet)
+    report = validate(scenario, trajectory, limits, progress=progress)
+    progress.done()
     print(f"{scenario.name}: {args.trajectory} checked in MuJoCo {mujoco.__version__}")
     print_rows(validation_rows(report))
     if args.report is not None:
@@ -71,4 +83,4 @@ def execute(args: argparse.Namespace) -> int:
     if args.rrd is not None:
         record(report, args.rrd)
         print(f"  wrote {args.rrd}")
-    return 0 if report.passed else 1
+    return 0 if report.outcome().ok else 1

@@ -31,6 +31,7 @@ from .._coerce import (
     require,
 )
 from ..errors import ArmError
+from ..ranges import LIMITS, check_range
 
 __all__ = ["JointLimits", "PlanarArm", "paper_arm"]
 
@@ -62,6 +63,10 @@ class JointLimits:
             a = real_vector(value, key, ArmError, allow_inf=True)
             if name.endswith("_max") and name != "q_max":
                 each_positive(a, key, ArmError)
+            # An infinite entry means "no bound"; finite ones must be sane.
+            for i, x in enumerate(a):
+                if np.isfinite(x):
+                    check_range(f"{key}[]", x, ArmError, f"{key}[{i}]")
             object.__setattr__(self, name, readonly(a))
         if self.q_min is not None and self.q_max is not None:
             require(
@@ -138,9 +143,17 @@ class PlanarArm:
         lengths = real_vector(self.lengths, "arm.lengths", ArmError)
         n = len(lengths)
         require(n >= 1, ArmError, "arm.lengths must have at least one entry (one per link)")
+        most = int(LIMITS["arm.links"].high)
+        require(
+            n <= most,
+            ArmError,
+            f"arm.lengths must have at most {most} entries (links), got {n}",
+        )
         each_positive(lengths, "arm.lengths", ArmError)
+        _in_range(lengths, "arm.lengths")
         masses = real_vector(self.masses, "arm.masses", ArmError, length=n)
         each_positive(masses, "arm.masses", ArmError)
+        _in_range(masses, "arm.masses")
         if self.com_fractions is None:
             com = np.full(n, 0.5)
         else:
@@ -156,16 +169,20 @@ class PlanarArm:
         else:
             inertias = real_vector(self.inertias, "arm.inertias", ArmError, length=n)
             each_nonnegative(inertias, "arm.inertias", ArmError)
+            _in_range(inertias, "arm.inertias")
         radius = real_number(self.link_radius, "arm.link_radius", ArmError)
         require(radius >= 0, ArmError, f"arm.link_radius must be >= 0, got {fmt(radius)}")
+        check_range("arm.link_radius", radius, ArmError)
         gravity = real_number(self.gravity, "arm.gravity", ArmError)
         require(
             gravity >= 0,
             ArmError,
             f"arm.gravity must be >= 0 (it acts along -y), got {fmt(gravity)}",
         )
+        check_range("arm.gravity", gravity, ArmError)
         base = real_vector(self.base, "arm.base", ArmError)
         require(len(base) == 2, ArmError, f"arm.base must have 2 entries [x, y], got {len(base)}")
+        _in_range(base, "arm.base")
         limits = self.limits
         require(
             isinstance(limits, JointLimits),
@@ -279,6 +296,11 @@ def paper_arm(link_radius: float = 0.0005, gravity: float = 9.81) -> PlanarArm:
     return PlanarArm(
         lengths=[0.01, 0.01, 0.01], masses=[1.0, 2.0, 1.0], link_radius=link_radius, gravity=gravity
     )
+
+
+def _in_range(a: NDArray[np.float64], key: str) -> None:
+    for i, x in enumerate(a):
+        check_range(f"{key}[]", x, ArmError, f"{key}[{i}]")
 
 
 def _same(a: ArrayLike | None, b: ArrayLike | None) -> bool:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import TrajectoryFileError
 from ..fileio import atomic_write_bytes
 from .basis import TrajectoryBasis
 
@@ -85,7 +86,20 @@ class Trajectory:
         return self.basis_object().monomial_coefficients(self.coefficients)
 
     def save(self, path: str | Path) -> None:
-        """Write the .npz file atomically (temporary file, then rename)."""
+        """Write the .npz file atomically (temporary file, then rename).
+
+        Raises:
+            TrajectoryFileError: when an array holds NaN or inf (nothing is written: a file
+                is always a finite motion that validation can replay).
+        """
+        for name in ARRAYS:
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise TrajectoryFileError(
+                    f"{path}: not written: the trajectory's {name} holds NaN or inf "
+                    f"(the plan failed: {self.message or 'non-finite values'})"
+                )
+        if not np.isfinite(self.objective_value):
+            raise TrajectoryFileError(f"{path}: not written: the objective is not finite")
         header = {
             "format": FORMAT,
             "basis": self.basis,

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import TrajectoryFileError
+from ..fileio import regular_file
 from .basis import TrajectoryBasis
 from .trajectory import ARRAYS, FORMAT, Trajectory
 
@@ -52,13 +53,21 @@ def load_trajectory(path: str | Path) -> Trajectory:
 
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    regular_file(path, TrajectoryFileError, "trajectory file (.npz)")
+    if not zipfile.is_zipfile(path):
+        raise TrajectoryFileError(
+            f"{path}: not a trajectory file: an armplan trajectory is an .npz (zip) archive, "
+            "this file is not one"
+        )
     try:
         with np.load(path, allow_pickle=False) as data:
             contents = {k: data[k] for k in data.files}
-    except FileNotFoundError:
-        raise TrajectoryFileError(f"{path}: no such file") from None
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise TrajectoryFileError(f"{path}: not a trajectory file (.npz): {exc}") from None
+    except ValueError as exc:
+        # numpy refuses pickled (object) arrays; a trajectory file has none.
+        what = "object arrays" if "pickle" in str(exc) else str(exc)
+        raise TrajectoryFileError(f"{path}: not a trajectory file: it holds {what}") from None
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise TrajectoryFileError(f"{path}: not a readable .npz archive: {exc}") from None
     missing = [k for k in (*ARRAYS, "header", "scenario") if k not in contents]
     if missing:
         raise TrajectoryFileError(f"{path}: missing {', '.join(missing)}")
@@ -93,18 +102,25 @@ def _arrays(path: Path, contents: dict[str, np.ndarray]) -> dict[str, Array]:
     if t.ndim != 1 or len(t) < 2:
         raise TrajectoryFileError(f"{path}: t must be a 1-D array of at least 2 times")
     N = len(t)
-    q = arrays["q"]
-    if q.ndim != 2 or q.shape[0] != N:
-        raise TrajectoryFileError(f"{path}: q must have shape ({N}, n), got {q.shape}")
-    n = q.shape[1]
-    for name, shape in (("qd", (N, n)), ("qdd", (N, n)), ("tau", (N, n)), ("tip", (N, 2))):
+    # The coefficients define the motion: they say how many joints there are.
+    C = arrays["coefficients"]
+    if C.ndim != 2 or C.shape[1] < 1:
+        raise TrajectoryFileError(
+            f"{path}: coefficients must have shape (K, n), K per joint, got {C.shape}"
+        )
+    n = C.shape[1]
+    for name, shape in (
+        ("q", (N, n)),
+        ("qd", (N, n)),
+        ("qdd", (N, n)),
+        ("tau", (N, n)),
+        ("tip", (N, 2)),
+    ):
         if arrays[name].shape != shape:
             raise TrajectoryFileError(
-                f"{path}: {name} must have shape {shape}, got {arrays[name].shape}"
+                f"{path}: {name} must have shape {shape} ({N} times of t, {n} joints of the "
+                f"coefficients), got {arrays[name].shape}"
             )
-    C = arrays["coefficients"]
-    if C.ndim != 2 or C.shape[1] != n:
-        raise TrajectoryFileError(f"{path}: coefficients must have shape (K, {n}), got {C.shape}")
     return arrays
 
 

@@ -181,7 +181,7 @@ def detours(
             qs[i],
             float(pen[i]),
             f", detour via {vector_text(vias[i])} rad"
-            + (", still colliding" if pen[i] > 0 else ""),
+            + (" (this initial guess itself still collides)" if pen[i] > 0 else ""),
         )
         for i in order[:count]
     ]

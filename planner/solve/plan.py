@@ -34,6 +34,7 @@ from .backends import Backend, SolverSettings, get_backend
 from .guesses import Guess, avoided_obstacles, initial_guesses
 from .recheck import dense_times
 from .refine import Refinement, refine
+from .reporting import reporting_monitor
 from .result import PlanResult, StartReport
 from .starts import pick_best, race_monitor
 
@@ -56,7 +57,8 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
 
     Args:
         scenario: the problem.
-        progress: called with a short line as each start and refinement finishes.
+        progress: called with a short line as each start and refinement finishes, and
+            during every solve at most every 0.1 s (iteration, objective, worst violation).
 
     Returns:
         A :class:`PlanResult`; ``success`` is False when no feasible plan was found (the
@@ -71,7 +73,7 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
     opts = scenario.options
     settings = SolverSettings(opts.tolerance, opts.max_iterations)
     guesses = initial_guesses(scenario)
-    starts = _solve_starts(scenario, guesses, backend, settings, say)
+    starts = _solve_starts(scenario, guesses, backend, settings, say, progress)
     k = pick_best(starts.attempts, opts.feasibility_tolerance)
     scale = starts.attempts[0].objective if starts.attempts[0].objective > 0 else 1.0
     refined = refine(scenario, starts.problem, starts.attempts[k], scale, backend, settings, say)
@@ -93,6 +95,7 @@ def _solve_starts(
     backend: Backend,
     settings: SolverSettings,
     say: Progress,
+    progress: Progress | None,
 ) -> _Starts:
     """Solve from every guess in turn, each start raced against those before it."""
     opts = scenario.options
@@ -113,6 +116,8 @@ def _solve_starts(
     tol = opts.feasibility_tolerance
     for i, (g, x0) in enumerate(zip(guesses, x0s, strict=True)):
         monitor = race_monitor(problem, attempts, tol)
+        if progress is not None:
+            monitor = reporting_monitor(problem, f"start {i + 1}/{len(guesses)}", progress, monitor)
         a = solve_attempt(
             problem, x0, base=base, backend=backend, settings=settings, monitor=monitor
         )

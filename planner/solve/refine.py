@@ -76,11 +76,12 @@ def refine(
     objective_scale: float,
     backend: Backend,
     settings: SolverSettings,
-    say: Callable[[str], None],
+    progress: Callable[[str], None] | None = None,
 ) -> Refinement:
     """Refine ``best``, the winning attempt on ``problem``, up to ``options.refinements``
     rounds, while it stays feasible at its nodes and some check fails between them."""
     opts = scenario.options
+    say = progress or (lambda _msg: None)
     checks = dense_checks(scenario, problem, best.x)
     extra: set[float] = set()
     rounds = iterations = evaluations = 0

@@ -9,7 +9,6 @@ a start or goal in collision (:mod:`.admissible`). Each problem raises
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import fields
 from pathlib import Path
@@ -17,7 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ArmError, ScenarioError
+from ..fileio import read_text
 from ..model.arm import JointLimits, PlanarArm
+from ..ranges import LIMITS
 from ..world.obstacles import ObstacleSet, parse_obstacles
 from ..world.paths import ArcPath, LinePath, PolylinePath, TipPath
 from .admissible import (
@@ -54,15 +55,15 @@ _PATH = {
 }
 
 
+#: The largest scenario file read [bytes].
+MAX_FILE = 8 * 2**20
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; errors are prefixed with the file's path."""
+    """Read and validate a scenario file (a regular file of UTF-8 TOML, at most 8 MiB);
+    errors are prefixed with the file's path."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{p}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{p}: cannot read: {exc}") from None
+    text = read_text(p, ScenarioError, "scenario file (.toml)", MAX_FILE)
     try:
         return parse_scenario(text, name=p.stem, source_path=str(p))
     except ScenarioError as exc:
@@ -105,6 +106,9 @@ def _arm(t: Table) -> PlanarArm:
     n = len(lengths)  # type: ignore[arg-type]
     if n == 0:
         raise ScenarioError("arm.lengths must have at least one entry (one per link)")
+    most = int(LIMITS["arm.links"].high)
+    if n > most:
+        raise ScenarioError(f"arm.lengths must have at most {most} entries (links), got {n}")
 
     def per_joint(name: str, table: Table = t, allow_inf: bool = False) -> np.ndarray | None:
         v = table.raw(name)
@@ -167,11 +171,6 @@ def _path(t: Table) -> TipPath:
     radius = t.number("radius", required=True, check=lambda x: x > 0, allowed="> 0")
     a0 = t.number("start_angle", required=True)
     a1 = t.number("end_angle", required=True)
-    if a0 == a1 or abs(a1 - a0) > 2 * math.pi:  # type: ignore[operator]
-        raise ScenarioError(
-            f"task.path.end_angle must differ from start_angle by at most "
-            f"2 pi, got {shown(a0)} and {shown(a1)}"
-        )
     return ArcPath(center, radius, a0, a1)  # type: ignore[arg-type]
 
 

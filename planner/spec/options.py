@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields
 from typing import Any, Literal
 
 from ..errors import ScenarioError
+from ..ranges import LIMITS
 
 __all__ = ["BASES", "CHOICES", "FLAGS", "INTEGERS", "NUMBERS", "OBJECTIVES", "PlannerOptions"]
 
@@ -104,6 +105,13 @@ class PlannerOptions:
                 object.__setattr__(self, f.name, int(getattr(self, f.name)))
             elif f.name in NUMBERS:
                 object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        dense = (self.samples - 1) * self.dense_factor + 1
+        most = LIMITS["planner.dense_points"].high
+        if dense > most:
+            raise ScenarioError(
+                f"planner.samples and planner.dense_factor make a dense grid of {dense} points "
+                f"((samples - 1) * dense_factor + 1); at most {most:g} are supported"
+            )
         if self.quadrature == "simpson" and self.samples % 2 == 0:
             raise ScenarioError(
                 f"planner.samples must be odd for quadrature = 'simpson', got {self.samples}"

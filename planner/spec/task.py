@@ -8,6 +8,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._text import vector_text
+from ..errors import ScenarioError
+from ..ranges import check_range
 from ..world.paths import TipPath
 
 __all__ = ["PathTask", "PointToPointTask", "Task", "unwrap_goal_angle"]
@@ -34,9 +36,9 @@ class PointToPointTask:
         for name in ("q_start", "goal", "q_goal"):
             v = getattr(self, name)
             if v is not None:
-                a = np.array(v, dtype=float)
-                a.flags.writeable = False
-                object.__setattr__(self, name, a)
+                object.__setattr__(self, name, _checked(v, f"task.{name}"))
+        if self.goal_angle is not None:
+            check_range("task.goal_angle", float(self.goal_angle), ScenarioError)
 
     kind = "point_to_point"
 
@@ -67,9 +69,7 @@ class PathTask:
 
     def __post_init__(self) -> None:
         if self.q_start is not None:
-            a = np.array(self.q_start, dtype=float)
-            a.flags.writeable = False
-            object.__setattr__(self, "q_start", a)
+            object.__setattr__(self, "q_start", _checked(self.q_start, "task.q_start"))
 
     kind = "path"
 
@@ -78,6 +78,15 @@ class PathTask:
 
 
 Task = PointToPointTask | PathTask
+
+
+def _checked(v: object, key: str) -> Array:
+    """``v`` as a read-only float array, each entry within the range of ``key``."""
+    a = np.array(v, dtype=float)
+    for i, x in enumerate(a.reshape(-1)):
+        check_range(f"{key}[]", float(x), ScenarioError, f"{key}[{i}]")
+    a.flags.writeable = False
+    return a
 
 
 def unwrap_goal_angle(goal_angle: float, reference: float) -> float:

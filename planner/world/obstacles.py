@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ScenarioError
 from ..model.arm import PlanarArm
 from ..model.kinematics import joint_positions
+from ..ranges import LIMITS, check_range
 from .geometry import (
     ConvexPieces,
     convex_decomposition,
@@ -76,9 +77,17 @@ def make_obstacle(vertices: Any, name: str = "", key: str = "obstacle") -> Obsta
         raise ScenarioError(f"{key}.vertices must be a list of [x, y] points")
     if len(v) < 3:
         raise ScenarioError(f"{key}.vertices must have at least 3 points, got {len(v)}")
+    most = LIMITS["obstacles.vertices"].high
+    if len(v) > most:
+        raise ScenarioError(
+            f"{key}.vertices must have at most {most:g} points, got {len(v)} (simplify the outline)"
+        )
     if not np.all(np.isfinite(v)):
         i = int(np.argmax(~np.all(np.isfinite(v), axis=1)))
         raise ScenarioError(f"{key}.vertices[{i}] must be finite, got {v[i].tolist()}")
+    for i, p in enumerate(v):
+        for c in range(2):
+            check_range("obstacles.vertices[]", p[c], ScenarioError, f"{key}.vertices[{i}]")
     if len(v) > 3 and np.array_equal(v[0], v[-1]):
         v = v[:-1]  # a closed ring written out: drop the repeated first point
     same = np.all(v == np.roll(v, -1, axis=0), axis=1)

@@ -16,6 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import ScenarioError
+from ..ranges import check_range
+
 __all__ = ["ArcPath", "LinePath", "PolylinePath", "TipPath"]
 
 Array = NDArray[np.float64]
@@ -86,11 +89,15 @@ class PolylinePath(TipPath):
         pts = np.array(self.points, dtype=float)
         if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 2:
             raise ValueError("a polyline needs at least two [x, y] points")
+        for i, p in enumerate(pts):
+            for c in range(2):
+                check_range("task.path.points[]", p[c], ScenarioError, f"task.path.points[{i}]")
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         if np.any(seg <= 0):
             raise ValueError("a polyline's consecutive points must differ")
         pts.flags.writeable = False
         cum = np.concatenate([[0.0], np.cumsum(seg)])
+        check_range("task.path.length", float(cum[-1]), ScenarioError)
         cum.flags.writeable = False
         object.__setattr__(self, "points", pts)
         object.__setattr__(self, "_cum", cum)
@@ -171,10 +178,22 @@ class ArcPath(TipPath):
         c = np.array(self.center, dtype=float)
         if c.shape != (2,):
             raise ValueError("an arc's center must be [x, y]")
-        if not self.radius > 0:
-            raise ValueError("an arc's radius must be > 0")
-        if self.start_angle == self.end_angle:
-            raise ValueError("an arc's start_angle and end_angle must differ")
+        for k in range(2):
+            check_range("task.path.points[]", c[k], ScenarioError, "task.path.center")
+        check_range("task.path.radius", float(self.radius), ScenarioError)
+        a0, a1 = float(self.start_angle), float(self.end_angle)
+        check_range("task.path.start_angle", a0, ScenarioError)
+        check_range("task.path.end_angle", a1, ScenarioError)
+        if a0 == a1:
+            raise ScenarioError(
+                f"task.path.end_angle must differ from task.path.start_angle (both {a0!r})"
+            )
+        if abs(a1 - a0) > 2 * np.pi:
+            raise ScenarioError(
+                f"task.path.end_angle must be within one turn (2 pi) of task.path.start_angle, "
+                f"got {a0!r} and {a1!r}"
+            )
+        check_range("task.path.length", abs(a1 - a0) * float(self.radius), ScenarioError)
         c.flags.writeable = False
         object.__setattr__(self, "center", c)
 

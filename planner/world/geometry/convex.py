@@ -1,8 +1,8 @@
 """Polygons split into convex pieces, held as padded arrays for vectorised distance work.
 
 Decomposition (Hertel-Mehlhorn): a constrained Delaunay triangulation of the polygon
-(shapely), then greedily remove each internal diagonal whose two sides merge into a convex
-polygon. The result has at most four times the minimum number of convex pieces.
+(shapely), then remove each internal diagonal whose two sides merge into a convex polygon.
+The result has at most four times the minimum number of convex pieces.
 """
 
 from __future__ import annotations
@@ -22,50 +22,64 @@ Array = NDArray[np.float64]
 
 def convex_decomposition(vertices: Array) -> list[Array]:
     """Convex pieces (each (K, 2), counter-clockwise) whose union is the simple polygon
-    ``vertices`` (V, 2). A convex polygon is returned whole."""
+    ``vertices`` (V, 2). A convex polygon is returned whole.
+
+    Cost: the triangulation is O(V log V); each internal diagonal is then visited once, in a
+    fixed order, and removed when the union of its two pieces stays convex, which only the
+    angles at the diagonal's two ends decide (both pieces are convex): O(V) merges, each
+    linear in the size of the pieces it joins."""
     v = counter_clockwise(np.asarray(vertices, dtype=float))
     if is_convex(v):
         return [v]
     index = {tuple(p): i for i, p in enumerate(v)}
-    pieces: list[list[int]] = []
+    triangles: list[list[int]] = []
     for tri in shapely.constrained_delaunay_triangles(shapely.Polygon(v)).geoms:
         ids = [index[tuple(c)] for c in np.asarray(tri.exterior.coords)[:-1]]
         pts = v[ids]
         if counter_clockwise(pts) is not pts:
             ids = ids[::-1]
-        pieces.append(ids)
-    merged = True
-    while merged:
-        merged = False
-        for i in range(len(pieces)):
-            for j in range(i + 1, len(pieces)):
-                union = _merge(pieces[i], pieces[j])
-                if union is not None and is_convex(v[union]):
-                    pieces[i] = union
-                    del pieces[j]
-                    merged = True
-                    break
-            if merged:
-                break
-    return [v[p] for p in pieces]
+        triangles.append(ids)
+    return [v[p] for p in _merge_pieces(v, triangles)]
 
 
-def _merge(p: list[int], q: list[int]) -> list[int] | None:
-    """The cycle of vertex ids around two counter-clockwise pieces that share an edge, or
-    None if they share none."""
-    n = len(p)
-    for k in range(n):
-        a, b = p[k], p[(k + 1) % n]
-        if a in q and b in q:
-            m = len(q)
-            j = q.index(b)
-            if q[(j + 1) % m] != a:
-                continue
-            # Walk p from b round to a, then q from a round to b (excluding shared ends).
-            out = [p[(k + 1 + t) % n] for t in range(n)]  # starts at b, ends at a
-            rest = [q[(j + 2 + t) % m] for t in range(m - 2)]  # after a, before b
-            return out + rest
-    return None
+def _edges(piece: list[int]) -> list[tuple[int, int]]:
+    return [(piece[k], piece[(k + 1) % len(piece)]) for k in range(len(piece))]
+
+
+def _merge_pieces(v: Array, triangles: list[list[int]]) -> list[list[int]]:
+    """Hertel-Mehlhorn on counter-clockwise triangles of vertex ids."""
+    pieces = dict(enumerate(triangles))
+    owner = {e: i for i, p in pieces.items() for e in _edges(p)}  # directed edge -> piece
+    diagonals = [(a, b) for p in triangles for a, b in _edges(p) if (b, a) in owner and a < b]
+    scale = float(np.ptp(v, axis=0).max()) ** 2
+    for a, b in diagonals:
+        i, j = owner[(a, b)], owner[(b, a)]
+        union = _join(pieces[i], pieces[j], a, b)
+        if not (_convex_at(v, union, a, scale) and _convex_at(v, union, b, scale)):
+            continue
+        pieces[i] = union
+        del pieces[j], owner[(a, b)], owner[(b, a)]
+        for e in _edges(union):
+            owner[e] = i
+    return [pieces[k] for k in sorted(pieces)]
+
+
+def _join(p: list[int], q: list[int], a: int, b: int) -> list[int]:
+    """The cycle of vertex ids around counter-clockwise pieces p (with edge a -> b) and q
+    (with edge b -> a), without that edge."""
+    k, j = p.index(b), q.index(a)
+    n, m = len(p), len(q)
+    around_p = [p[(k + t) % n] for t in range(n)]  # from b round to a
+    rest_q = [q[(j + 1 + t) % m] for t in range(m - 2)]  # after a, before b
+    return around_p + rest_q
+
+
+def _convex_at(v: Array, cycle: list[int], w: int, scale: float, tol: float = 1e-12) -> bool:
+    """Whether the counter-clockwise ``cycle`` turns left (or goes straight) at vertex w."""
+    k = cycle.index(w)
+    prev, nxt = v[cycle[k - 1]], v[cycle[(k + 1) % len(cycle)]]
+    d1, d2 = v[w] - prev, nxt - v[w]
+    return bool(d1[0] * d2[1] - d1[1] * d2[0] >= -tol * scale)
 
 
 @dataclass(frozen=True, eq=False)

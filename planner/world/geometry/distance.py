@@ -315,6 +315,8 @@ def nearest_piece(
     the distance from the piece's bounding circle to the segment, a lower bound of their
     distance, is already at least the cutoff. ``min(true distance, cutoff)`` is continuous,
     so an influence distance of this kind leaves a constraint exact where it can be active.
+    Segments are worked in blocks, so the temporaries stay a few megabytes however many
+    segments and pieces there are.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -323,6 +325,19 @@ def nearest_piece(
     which = np.full(S, -1, dtype=np.int64)
     if pieces.count == 0 or S == 0:
         return value, which
+    step = _chunk(pieces.count)
+    for start in range(0, S, step):
+        block = slice(start, start + step)
+        value[block], which[block] = _nearest_block(a[block], b[block], pieces, cutoff)
+    return value, which
+
+
+def _nearest_block(
+    a: Array, b: Array, pieces: ConvexPieces, cutoff: float
+) -> tuple[Array, NDArray[np.int64]]:
+    S = len(a)
+    value = np.full(S, float(cutoff))
+    which = np.full(S, -1, dtype=np.int64)
     if np.isinf(cutoff):
         seg, piece = np.repeat(np.arange(S), pieces.count), np.tile(np.arange(pieces.count), S)
     else:

@@ -22,11 +22,28 @@ __all__ = ["points_in_polygon", "segments_intersect_polygon"]
 Array = NDArray[np.float64]
 
 
+#: Point-edge pairs per block of work (the temporaries stay a few megabytes).
+_BLOCK = 2**18
+
+
+def _blocks(count: int, per_item: int) -> list[slice]:
+    step = max(1, _BLOCK // max(per_item, 1))
+    return [slice(i, i + step) for i in range(0, count, step)]
+
+
 def points_in_polygon(points: ArrayLike, vertices: ArrayLike) -> NDArray[np.bool_]:
     """(...) whether each point (..., 2) is inside the simple polygon ``vertices`` (V, 2)
     (either orientation), by counting crossings of a ray towards +x."""
     p = np.asarray(points, dtype=float)
     v = np.asarray(vertices, dtype=float)
+    flat = p.reshape(-1, 2)
+    if len(flat) * len(v) > _BLOCK:
+        out = np.concatenate([_points_in(flat[b], v) for b in _blocks(len(flat), len(v))])
+        return out.reshape(p.shape[:-1])
+    return _points_in(p, v)
+
+
+def _points_in(p: Array, v: Array) -> NDArray[np.bool_]:
     w = np.roll(v, -1, axis=0)
     px, py = p[..., 0, None], p[..., 1, None]
     crosses = (v[:, 1] > py) != (w[:, 1] > py)
@@ -58,6 +75,15 @@ def segments_intersect_polygon(
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     v = np.asarray(vertices, dtype=float)
+    fa, fb = a.reshape(-1, 2), b.reshape(-1, 2)
+    if len(fa) * len(v) > _BLOCK:
+        blocks = _blocks(len(fa), len(v))
+        out = np.concatenate([_segments_meet(fa[k], fb[k], v) for k in blocks])
+        return out.reshape(a.shape[:-1])
+    return _segments_meet(a, b, v)
+
+
+def _segments_meet(a: Array, b: Array, v: Array) -> NDArray[np.bool_]:
     w = np.roll(v, -1, axis=0)
     ax, ay, bx, by = a[..., 0, None], a[..., 1, None], b[..., 0, None], b[..., 1, None]
     cx, cy, dx, dy = v[:, 0], v[:, 1], w[:, 0], w[:, 1]
