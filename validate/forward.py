@@ -23,7 +23,18 @@ stabilising or not, and the velocity and acceleration terms): the loop is as fas
 and no faster, so a torque error of a fraction eps of the gravity torque moves the arm by
 about eps rad instead of (w_arm / w)^2 eps, and the feedback share (``Simulation.
 feedback_fraction``) then measures eps. With exact feed-forward the loop only corrects
-integration error; how much torque it adds is reported.
+integration error.
+
+Step. RK4's global error on a correct plan behaves as ``C (w_max h)^4`` with ``w_max`` the
+fastest of the loop (``w``), the plan's own rate ``max_j max|qdd_j| / max|qd_j|`` and the
+velocity coupling ``max_t rho(M^-1 D)``; the step is ``h = STEP_FRACTION / w_max`` (at most
+the motion over ``MIN_STEPS``), split so that every sample time is a step boundary (the
+simulated state is compared there exactly, not within a step). Every run is repeated with
+twice the step, and ``|q_h - q_2h| / 15`` (Richardson: the error of ``q_h`` when it falls as
+h^4) estimates the integration error at the samples; while it exceeds ``ACCURACY`` the step is
+halved (up to ``MAX_STEPS``). A correct plan then tracks to that estimate (about 1e-11 rad over
+links of 1 cm to 1 m and motions of 0.5 s to 30 s), five orders below the tracking tolerance,
+while a torque or model error of a fraction eps shows as about eps rad.
 """
 
 from __future__ import annotations
@@ -40,7 +51,18 @@ from planner import PlanarArm, Trajectory, inverse_dynamics_derivatives, tip_pos
 
 from .model import arm_spec
 
-__all__ = ["DAMPING", "Simulation", "TimeScales", "simulate", "simulation_model", "time_scales"]
+__all__ = [
+    "ACCURACY",
+    "DAMPING",
+    "MAX_STEPS",
+    "MIN_STEPS",
+    "STEP_FRACTION",
+    "Simulation",
+    "TimeScales",
+    "simulate",
+    "simulation_model",
+    "time_scales",
+]
 
 Array = NDArray[np.float64]
 
@@ -48,8 +70,17 @@ Array = NDArray[np.float64]
 DAMPING = 0.7
 #: The loop makes at least this many periods over the motion.
 LOOP_PERIODS = 4
+#: RK4 step times the fastest rate, ``w_max h`` (the first try; halved until ``ACCURACY``).
+STEP_FRACTION = 0.15
+#: Fewest RK4 steps over a motion.
+MIN_STEPS = 2000
+#: Most RK4 steps over a motion (the step is not halved beyond this).
+MAX_STEPS = 64_000
+#: Target of the estimated integration error at the samples [rad].
+ACCURACY = 1e-9
 #: Points on which the time scales are measured along the plan.
 SCALE_POINTS = 2001
+_CHUNK = 4096
 
 
 def simulation_model(arm: PlanarArm, timestep: float) -> mujoco.MjModel:
@@ -86,6 +117,11 @@ class TimeScales:
     plan: float
     loop: float
 
+    @property
+    def fastest(self) -> float:
+        """``w_max``, the rate the step resolves [rad/s]."""
+        return max(self.loop, self.velocity, self.plan)
+
 
 def time_scales(arm: PlanarArm, trajectory: Trajectory) -> TimeScales:
     """The :class:`TimeScales` of ``trajectory`` for ``arm``, on ``SCALE_POINTS`` times."""
@@ -114,9 +150,12 @@ class Simulation:
         tip: (N, 2) simulated tip [m].
         tau_ff, tau_fb: (N, n) feed-forward and feedback torques [N m].
         w: the loop's natural frequency [rad/s] (gains ``w^2 M - K`` and ``1.4 w M - D``).
-        timestep: RK4 step [s]. steps: steps taken.
+        timestep: the longest RK4 step [s]. steps: steps taken.
         work: net mechanical work of the actuators over the motion [J] (integral of qd . u).
         abs_work: integral of sum |qd_i u_i| [J].
+        integration_error: estimated RK4 error of q at the samples [rad] (Richardson, from the
+            same run with twice the step).
+        scales: the time scales that set ``w`` and the step.
     """
 
     t: Array
@@ -130,6 +169,8 @@ class Simulation:
     steps: int
     work: float
     abs_work: float
+    integration_error: float = math.nan
+    scales: TimeScales | None = None
 
     @property
     def feedback_fraction(self) -> float:
@@ -139,65 +180,186 @@ class Simulation:
         return fb / ff if ff > 0 else (0.0 if fb == 0 else np.inf)
 
 
-def simulate(arm: PlanarArm, trajectory: Trajectory, steps_per_motion: int = 4000) -> Simulation:
-    """Run the plan forward from its start state for its duration, RK4 with step
-    ``T / steps_per_motion`` (at most T / 2000)."""
-    T = trajectory.duration
-    steps = max(int(steps_per_motion), 2000)
-    steps += steps % 2  # even, for Simpson's rule
-    h = T / steps
-    model = simulation_model(arm, h)
+def _knots(t: Array, T: float) -> Array:
+    """The sample times, and the end of the motion when it comes after the last sample."""
+    knots = np.asarray(t, dtype=float)
+    return np.append(knots, T) if T > knots[-1] * (1 + 1e-12) else knots
+
+
+def _step_counts(knots: Array, h: float) -> Array:
+    """An even number of equal steps of at most ``h`` [s] in each interval between knots."""
+    # (less a hair, so that an interval of exactly m steps of h is not rounded up to m + 2)
+    return 2 * np.ceil(np.diff(knots) / (2 * h) - 1e-9).astype(int).clip(1)
+
+
+def _boundaries(knots: Array, counts: Array, samples: int) -> tuple[Array, Array]:
+    """Step boundaries with ``counts`` equal steps between consecutive knots (so every sample
+    time is a boundary, and with even counts a boundary of the run with twice the step too),
+    and the boundary index of each of the first ``samples`` knots."""
+    ends = np.cumsum(counts)
+    k = np.repeat(np.arange(len(counts)), counts)  # the interval of each step
+    step = np.arange(ends[-1]) - (ends - counts)[k]  # its place in the interval
+    bounds = np.append(knots[k] + step * (np.diff(knots) / counts)[k], knots[-1])
+    where = np.concatenate([[0], ends])[:samples]
+    return bounds, where
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The plan tabulated at every RK4 stage time of a run: boundaries (S + 1,), and on the
+    stage grid (2S + 1,) of boundaries and step midpoints the feed-forward ``ff`` (G, n), the
+    gains ``gain = [Kp | Kd]`` (G, n, 2n) and ``u0 = ff + gain @ [q_p; qd_p]`` (G, n), so
+    that the control at a state x = [q; qd] is ``u0 - gain @ x`` (one product per stage)."""
+
+    bounds: Array
+    ff: Array
+    gain: Array
+    u0: Array
+
+    @classmethod
+    def tabulate(cls, arm: PlanarArm, trajectory: Trajectory, bounds: Array, w: float) -> _Plan:
+        grid = np.empty(2 * len(bounds) - 1)
+        grid[0::2] = bounds
+        grid[1::2] = 0.5 * (bounds[:-1] + bounds[1:])
+        grid = np.minimum(grid, trajectory.duration)
+        G, n = len(grid), trajectory.n
+        ff, gain, u0 = np.empty((G, n)), np.empty((G, n, 2 * n)), np.empty((G, n))
+        # In chunks: memory stays bounded (the derivatives' intermediates, the basis cache).
+        for a in range(0, G, _CHUNK):
+            b = slice(a, a + _CHUNK)
+            q, qd, qdd = trajectory.evaluate(grid[b])
+            d = inverse_dynamics_derivatives(arm, q, qd, qdd)
+            ff[b] = d.tau
+            gain[b, :, :n] = w**2 * d.mass - d.dtau_dq
+            gain[b, :, n:] = 2 * DAMPING * w * d.mass - d.dtau_dqd
+            u0[b] = d.tau + np.einsum("gij,gj->gi", gain[b], np.concatenate([q, qd], axis=1))
+        return cls(bounds, ff, gain, u0)
+
+    def coarse(self) -> _Plan:
+        """The same plan for the run with twice the step (every other boundary)."""
+        return _Plan(self.bounds[::2], self.ff[::2], self.gain[::2], self.u0[::2])
+
+
+@dataclass(frozen=True)
+class _Run:
+    q: Array
+    qd: Array
+    ff: Array
+    fb: Array
+    work: float
+    abs_work: float
+
+
+def _run(model: mujoco.MjModel, plan: _Plan, where: Array, q0: Array, qd0: Array) -> _Run:
+    """One RK4 run over ``plan.bounds`` from (q0, qd0), recorded at boundaries ``where``."""
     data = mujoco.MjData(model)
-    q0 = trajectory.q[0]  # the plan's start state
-    w = time_scales(arm, trajectory).loop
-    # RK4 evaluates the control at t, t + h/2 (twice) and t + h: every stage time is a
-    # multiple of h/2, so the plan is tabulated there once, exactly, from its basis.
-    half = 0.5 * h
-    grid = np.minimum(np.arange(2 * steps + 1) * half, T)
-    qp, qdp, qddp = trajectory.evaluate(grid)
-    lin = inverse_dynamics_derivatives(arm, qp, qdp, qddp)  # (G, n), (G, n, n) x 3
-    ffp = lin.tau
-    kp = w**2 * lin.mass - lin.dtau_dq
-    kd = 2 * DAMPING * w * lin.mass - lin.dtau_dqd
-
-    def index(t: float) -> int:
-        return min(round(t / half), len(grid) - 1)
-
-    def command(i: int, q: Array, qd: Array) -> tuple[Array, Array]:
-        fb = kp[i] @ (qp[i] - q) + kd[i] @ (qdp[i] - qd)
-        return ffp[i], fb
+    bounds = plan.bounds.tolist()
+    steps = len(bounds) - 1
+    H = np.diff(plan.bounds).tolist()
+    ff, gain, u0 = plan.ff, plan.gain, plan.u0
+    # The step the loop below is taking: its first stage index, start time, 2 / step.
+    first, start, scale = 0, 0.0, 0.0
 
     def control(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        ff, fb = command(index(d.time), d.qpos, d.qvel)
-        d.ctrl[:] = ff + fb
+        # RK4's stages sit at the step's start, middle (twice) and end.
+        i = first + round((d.time - start) * scale)
+        d.ctrl[:] = u0[i] - gain[i] @ np.concatenate((d.qpos, d.qvel))
 
+    n = model.nu
+    X = np.empty((steps + 1, 2 * n))  # the state [q, qd] at every boundary
     data.qpos[:] = q0
-    data.qvel[:] = trajectory.qd[0]
-    data.time = 0.0
-    t_out = trajectory.t
-    N, n = len(t_out), arm.n
-    Q, QD = np.empty((N, n)), np.empty((N, n))
-    FF, FB = np.empty((N, n)), np.empty((N, n))
-    k = 0
-    power = np.empty(steps + 1)
-    abs_power = np.empty(steps + 1)
+    data.qvel[:] = qd0
     mujoco.set_mjcb_control(control)
     try:
-        for step in range(steps + 1):
-            i = index(data.time)
-            ff, fb = command(i, data.qpos, data.qvel)
-            power[step] = float(np.dot(data.qvel, ff + fb))
-            abs_power[step] = float(np.sum(np.abs(data.qvel * (ff + fb))))
-            # Record at the sample times (each within h/2 of a step).
-            while k < N and t_out[k] <= data.time + half:
-                Q[k], QD[k], FF[k], FB[k] = data.qpos, data.qvel, ff, fb
-                k += 1
-            if step < steps:
-                mujoco.mj_step(model, data)
+        for j in range(steps):
+            X[j, :n] = data.qpos
+            X[j, n:] = data.qvel
+            first, start, scale = 2 * j, bounds[j], 2.0 / H[j]
+            data.time = start
+            model.opt.timestep = H[j]
+            mujoco.mj_step(model, data)
+        X[steps, :n] = data.qpos
+        X[steps, n:] = data.qvel
     finally:
         mujoco.set_mjcb_control(None)
-    # Simpson's rule on the steps (fourth order, like the integration).
-    work = float(simpson(power, dx=h))
-    abs_work = float(simpson(abs_power, dx=h))
-    tip = tip_position(arm, Q)
-    return Simulation(t_out.copy(), Q, QD, tip, FF, FB, float(w), h, steps, work, abs_work)
+    # The control at the boundaries, as the first stage of each step computed it.
+    U = u0[::2] - np.einsum("bij,bj->bi", gain[::2], X)
+    P = X[:, n:] * U
+    # Simpson's rule on the steps (fourth order, like the integration; an even number of
+    # equal steps in each sample interval).
+    work = float(simpson(P.sum(axis=1), x=plan.bounds))
+    abs_work = float(simpson(np.abs(P).sum(axis=1), x=plan.bounds))
+    i = 2 * where
+    Q, QD, FF = X[where, :n], X[where, n:], ff[i]
+    FB = U[where] - FF
+    return _Run(Q, QD, FF, FB, work, abs_work)
+
+
+def _difference(a: _Run, b: _Run) -> float:
+    """Estimated error of ``a`` from ``b`` run with twice the step [rad] (NaN if either
+    diverged)."""
+    diff = np.abs(a.q - b.q)
+    return float(np.max(diff)) / 15 if np.all(np.isfinite(diff)) else math.nan
+
+
+def simulate(
+    arm: PlanarArm,
+    trajectory: Trajectory,
+    steps: int | None = None,
+    *,
+    plant: PlanarArm | None = None,
+) -> Simulation:
+    """Run the plan forward from its first sample's state to the end of the motion.
+
+    Args:
+        arm: the planned arm (feed-forward and gains are computed on it).
+        trajectory: the plan.
+        steps: RK4 steps over the motion; None chooses them from the time scales and halves
+            the step until the estimated error is within ``ACCURACY`` (see the module
+            docstring). A given number is rounded up so that every sample interval has an
+            even number of equal steps, and run once more with twice the step only for the
+            error estimate.
+        plant: the arm MuJoCo simulates, default ``arm`` (another one shows how far a model
+            error moves the arm).
+    """
+    scales = time_scales(arm, trajectory)
+    w = scales.loop
+    t = trajectory.t
+    knots = _knots(t, trajectory.duration)
+    span = float(knots[-1] - knots[0])
+    if steps is None:
+        h = min(span / MIN_STEPS, STEP_FRACTION / scales.fastest)
+        h = max(h, span / MAX_STEPS)
+    else:
+        h = span / max(int(steps), 2)
+    counts = _step_counts(knots, h)
+    model = simulation_model(plant or arm, h)
+    q0, qd0 = trajectory.q[0], trajectory.qd[0]
+    bounds, where = _boundaries(knots, counts, len(t))
+    plan = _Plan.tabulate(arm, trajectory, bounds, w)
+    coarse = _run(model, plan.coarse(), where // 2, q0, qd0)
+    fine = _run(model, plan, where, q0, qd0)
+    error = _difference(fine, coarse)
+    # Not "error <= ACCURACY": a NaN (a run that diverged) stops here too.
+    while steps is None and error > ACCURACY and 2 * counts.sum() <= MAX_STEPS:
+        counts = 2 * counts
+        bounds, where = _boundaries(knots, counts, len(t))
+        plan = _Plan.tabulate(arm, trajectory, bounds, w)
+        coarse, fine = fine, _run(model, plan, where, q0, qd0)
+        error = _difference(fine, coarse)
+    tip = tip_position(arm, fine.q)
+    return Simulation(
+        t.copy(),
+        fine.q,
+        fine.qd,
+        tip,
+        fine.ff,
+        fine.fb,
+        float(w),
+        float(np.max(np.diff(bounds))),
+        len(bounds) - 1,
+        fine.work,
+        fine.abs_work,
+        error,
+        scales,
+    )
