@@ -49,9 +49,14 @@ def test_a_heavier_link_in_mujoco_fails_torques_feedback_and_energy(p2p, monkeyp
     # The planner's own re-checks and the file's consistency do not involve MuJoCo.
     assert not any(name.startswith("plan.") for name in failed)
     assert "trajectory.consistency" not in failed
-    for name in ("torque.dense", "forward.feedback", "energy"):
+    for name, factor in (("torque.dense", 100), ("forward.feedback", 30), ("energy", 100)):
         c = report.check(name)
-        assert c.measured > 100 * c.tolerance, c.describe()
+        assert c.measured > factor * c.tolerance, c.describe()
+    # The feedback supplies the torque the model lacks: its share is the model's RMS torque
+    # error against the plan's (0.56% for this link, so 55 times its tolerance).
+    tau = p2p[1].tau
+    missing = np.sqrt(np.mean((report.tau_mujoco - tau) ** 2) / np.mean(tau**2))
+    assert report.check("forward.feedback").measured == pytest.approx(missing, rel=0.1)
 
 
 def test_shifted_prisms_fail_the_distance_agreement(obstacle_case, monkeypatch):
