@@ -25,16 +25,20 @@ about eps rad instead of (w_arm / w)^2 eps, and the feedback share (``Simulation
 feedback_fraction``) then measures eps. With exact feed-forward the loop only corrects
 integration error.
 
-Step. RK4's global error on a correct plan behaves as ``C (w_max h)^4`` with ``w_max`` the
+Step. RK4's error on a correct plan falls as h^4, as ``C (w_max h)^4`` with ``w_max`` the
 fastest of the loop (``w``), the plan's own rate ``max_j max|qdd_j| / max|qd_j|`` and the
-velocity coupling ``max_t rho(M^-1 D)``; the step is ``h = STEP_FRACTION / w_max`` (at most
-the motion over ``MIN_STEPS``), split so that every sample time is a step boundary (the
-simulated state is compared there exactly, not within a step). Every run is repeated with
-twice the step, and ``|q_h - q_2h| / 15`` (Richardson: the error of ``q_h`` when it falls as
-h^4) estimates the integration error at the samples; while it exceeds ``ACCURACY`` the step is
-halved (up to ``MAX_STEPS``). A correct plan then tracks to that estimate (about 1e-11 rad over
-links of 1 cm to 1 m and motions of 0.5 s to 30 s), five orders below the tracking tolerance,
-while a torque or model error of a fraction eps shows as about eps rad.
+velocity coupling ``max_t rho(M^-1 D)``: C is about 1e-6 rad where the arm's rate sets the loop,
+and up to 3e-3 rad where the loop's four periods over the motion do (there ``MIN_STEPS`` keeps
+``w h`` below 8 pi / 2000). The first step is ``h = STEP_FRACTION / w_max`` (at most the motion
+over ``MIN_STEPS``), split so that every sample time is a step boundary: the simulated state is
+compared with the plan at the sample, not within a step of it. Every run is repeated with twice
+the step, and ``|q_h - q_2h| / 15`` (Richardson: the error of ``q_h`` when it falls as h^4)
+estimates the integration error at the samples, likewise that of the actuators' work; while
+either exceeds its target (``ACCURACY``, ``ENERGY_ACCURACY``) the step is halved, up to
+``MAX_STEPS``. Measured over links of 1 cm to 1 m, motions of 0.5 s to 30 s and n = 2..6, a
+correct plan then tracks to 1e-12 to 1e-9 rad (its estimate within 10%), at least three orders
+below the tracking tolerance, while a torque or model error of a fraction eps gives a
+feedback share of eps and moves the arm by up to about eps rad.
 """
 
 from __future__ import annotations
@@ -54,6 +58,7 @@ from .model import arm_spec
 __all__ = [
     "ACCURACY",
     "DAMPING",
+    "ENERGY_ACCURACY",
     "MAX_STEPS",
     "MIN_STEPS",
     "STEP_FRACTION",
@@ -76,8 +81,12 @@ STEP_FRACTION = 0.15
 MIN_STEPS = 2000
 #: Most RK4 steps over a motion (the step is not halved beyond this).
 MAX_STEPS = 64_000
-#: Target of the estimated integration error at the samples [rad].
+#: Target of the estimated integration error of q at the samples [rad].
 ACCURACY = 1e-9
+#: Target of the estimated integration error of the actuators' work, relative to the work
+#: done in absolute value (RK4 errs more in energy than in q: the work of a 30 s motion of
+#: a 1 m arm is off by 1e-7 when q is off by 7e-10 rad).
+ENERGY_ACCURACY = 1e-8
 #: Points on which the time scales are measured along the plan.
 SCALE_POINTS = 2001
 _CHUNK = 4096
@@ -155,6 +164,7 @@ class Simulation:
         abs_work: integral of sum |qd_i u_i| [J].
         integration_error: estimated RK4 error of q at the samples [rad] (Richardson, from the
             same run with twice the step).
+        energy_error: estimated error of ``work`` relative to ``abs_work`` (likewise).
         scales: the time scales that set ``w`` and the step.
     """
 
@@ -170,6 +180,7 @@ class Simulation:
     work: float
     abs_work: float
     integration_error: float = math.nan
+    energy_error: float = math.nan
     scales: TimeScales | None = None
 
     @property
@@ -295,11 +306,14 @@ def _run(model: mujoco.MjModel, plan: _Plan, where: Array, q0: Array, qd0: Array
     return _Run(Q, QD, FF, FB, work, abs_work)
 
 
-def _difference(a: _Run, b: _Run) -> float:
-    """Estimated error of ``a`` from ``b`` run with twice the step [rad] (NaN if either
-    diverged)."""
+def _differences(a: _Run, b: _Run) -> tuple[float, float]:
+    """Estimated errors of ``a`` from ``b`` run with twice the step: of q [rad] and of the
+    work relative to the work in absolute value (NaN if either run diverged)."""
     diff = np.abs(a.q - b.q)
-    return float(np.max(diff)) / 15 if np.all(np.isfinite(diff)) else math.nan
+    if not (np.all(np.isfinite(diff)) and math.isfinite(a.work - b.work)):
+        return math.nan, math.nan
+    work = abs(a.work - b.work) / 15
+    return float(np.max(diff)) / 15, work / a.abs_work if a.abs_work > 0 else work * math.inf
 
 
 def simulate(
@@ -339,14 +353,18 @@ def simulate(
     plan = _Plan.tabulate(arm, trajectory, bounds, w)
     coarse = _run(model, plan.coarse(), where // 2, q0, qd0)
     fine = _run(model, plan, where, q0, qd0)
-    error = _difference(fine, coarse)
+    error, energy = _differences(fine, coarse)
     # Not "error <= ACCURACY": a NaN (a run that diverged) stops here too.
-    while steps is None and error > ACCURACY and 2 * counts.sum() <= MAX_STEPS:
+    while (
+        steps is None
+        and (error > ACCURACY or energy > ENERGY_ACCURACY)
+        and 2 * counts.sum() <= MAX_STEPS
+    ):
         counts = 2 * counts
         bounds, where = _boundaries(knots, counts, len(t))
         plan = _Plan.tabulate(arm, trajectory, bounds, w)
         coarse, fine = fine, _run(model, plan, where, q0, qd0)
-        error = _difference(fine, coarse)
+        error, energy = _differences(fine, coarse)
     tip = tip_position(arm, fine.q)
     return Simulation(
         t.copy(),
@@ -361,5 +379,6 @@ def simulate(
         fine.work,
         fine.abs_work,
         error,
+        energy,
         scales,
     )
