@@ -24,12 +24,13 @@ from planner import (
     tip_position,
 )
 from validate import DEFAULT_TOLERANCES, simulate, validate
-from validate.forward import ACCURACY, time_scales
+from validate.forward import ACCURACY, ENERGY_ACCURACY, time_scales
 
 LENGTHS = np.array([1.0, 0.8, 1.2, 0.9, 1.1, 0.7])
 MASSES = np.array([1.0, 2.0, 1.0, 1.5, 0.5, 1.0])
 TRACKING = DEFAULT_TOLERANCES["forward.tracking"]
 FEEDBACK = DEFAULT_TOLERANCES["forward.feedback"]
+ENERGY = DEFAULT_TOLERANCES["energy"]
 
 
 def arm_of(scale: float, n: int, gravity: float = 9.81) -> PlanarArm:
@@ -93,6 +94,8 @@ def test_correct_motions_pass_every_check(scale, T, n, K):
     assert sim.integration_error <= ACCURACY
     assert tracking <= 1.5 * sim.integration_error + 1e-13
     assert report.check("forward.feedback").measured <= 1e-3 * FEEDBACK
+    assert sim.energy_error <= ENERGY_ACCURACY
+    assert report.check("energy").measured <= 0.2 * ENERGY
 
 
 @pytest.mark.parametrize("scale", [0.01, 0.1, 1.0])

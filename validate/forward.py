@@ -84,9 +84,9 @@ MAX_STEPS = 64_000
 #: Target of the estimated integration error of q at the samples [rad].
 ACCURACY = 1e-9
 #: Target of the estimated integration error of the actuators' work, relative to the work
-#: done in absolute value (RK4 errs more in energy than in q: the work of a 30 s motion of
-#: a 1 m arm is off by 1e-7 when q is off by 7e-10 rad).
-ENERGY_ACCURACY = 1e-8
+#: done in absolute value, a tenth of the energy check's tolerance (RK4 errs more in energy
+#: than in q: the paper's cases do 3e-8 in the first try, a 30 s motion of a 1 m arm 9e-8).
+ENERGY_ACCURACY = 1e-7
 #: Points on which the time scales are measured along the plan.
 SCALE_POINTS = 2001
 _CHUNK = 4096
