@@ -75,7 +75,8 @@ Array = NDArray[np.float64]
 DAMPING = 0.7
 #: The loop makes at least this many periods over the motion.
 LOOP_PERIODS = 4
-#: RK4 step times the fastest rate, ``w_max h`` (the first try; halved until ``ACCURACY``).
+#: RK4 step times the fastest rate, ``w_max h``, of the first try (then halved until the
+#: estimated errors are within ``ACCURACY`` and ``ENERGY_ACCURACY``).
 STEP_FRACTION = 0.15
 #: Fewest RK4 steps over a motion.
 MIN_STEPS = 2000
@@ -329,10 +330,10 @@ def simulate(
         arm: the planned arm (feed-forward and gains are computed on it).
         trajectory: the plan.
         steps: RK4 steps over the motion; None chooses them from the time scales and halves
-            the step until the estimated error is within ``ACCURACY`` (see the module
-            docstring). A given number is rounded up so that every sample interval has an
-            even number of equal steps, and run once more with twice the step only for the
-            error estimate.
+            the step until the estimated errors are within ``ACCURACY`` and
+            ``ENERGY_ACCURACY`` (see the module docstring). A given number is rounded up so
+            that every sample interval has an even number of equal steps, and run once more
+            with twice the step only for the error estimates.
         plant: the arm MuJoCo simulates, default ``arm`` (another one shows how far a model
             error moves the arm).
     """
