@@ -82,6 +82,9 @@ STEP_FRACTION = 0.15
 MIN_STEPS = 2000
 #: Most RK4 steps over a motion (the step is not halved beyond this).
 MAX_STEPS = 64_000
+#: Most memory [bytes] the tabulated gains may take: for many links this, not MAX_STEPS,
+#: bounds the steps (a run that cannot reach its accuracy then says so in its error estimate).
+GAIN_MEMORY = 256 * 2**20
 #: Target of the estimated integration error of q at the samples [rad].
 ACCURACY = 1e-9
 #: Target of the estimated integration error of the actuators' work, relative to the work
@@ -317,6 +320,12 @@ def _differences(a: _Run, b: _Run) -> tuple[float, float]:
     return float(np.max(diff)) / 15, work / a.abs_work if a.abs_work > 0 else work * math.inf
 
 
+def max_steps(n: int) -> int:
+    """The most RK4 steps for an n-joint arm: MAX_STEPS, or fewer where the gains tabulated at
+    every stage, (2 steps + 1) x n x 2n floats, would exceed GAIN_MEMORY."""
+    return int(min(MAX_STEPS, GAIN_MEMORY // (8 * 2 * n * 2 * n * 2)))
+
+
 def simulate(
     arm: PlanarArm,
     trajectory: Trajectory,
@@ -341,37 +350,17 @@ def simulate(
     w = scales.loop
     t = trajectory.t
     knots = _knots(t, trajectory.duration)
-    span = float(knots[-1] - knots[0])
-    if steps is None:
-        h = min(span / MIN_STEPS, STEP_FRACTION / scales.fastest)
-        h = max(h, span / MAX_STEPS)
-    else:
-        h = span / max(int(steps), 2)
+    most = max_steps(arm.n)
+    h = _first_step(float(knots[-1] - knots[0]), scales, steps, most)
     counts = _step_counts(knots, h)
     model = simulation_model(plant or arm, h)
-    q0, qd0 = trajectory.q[0], trajectory.qd[0]
-    bounds, where = _boundaries(knots, counts, len(t))
-    plan = _Plan.tabulate(arm, trajectory, bounds, w)
-    coarse = _run(model, plan.coarse(), where // 2, q0, qd0)
-    fine = _run(model, plan, where, q0, qd0)
+    bounds, fine, coarse = _converge(model, arm, trajectory, knots, counts, w, steps, most)
     error, energy = _differences(fine, coarse)
-    # Not "error <= ACCURACY": a NaN (a run that diverged) stops here too.
-    while (
-        steps is None
-        and (error > ACCURACY or energy > ENERGY_ACCURACY)
-        and 2 * counts.sum() <= MAX_STEPS
-    ):
-        counts = 2 * counts
-        bounds, where = _boundaries(knots, counts, len(t))
-        plan = _Plan.tabulate(arm, trajectory, bounds, w)
-        coarse, fine = fine, _run(model, plan, where, q0, qd0)
-        error, energy = _differences(fine, coarse)
-    tip = tip_position(arm, fine.q)
     return Simulation(
         t.copy(),
         fine.q,
         fine.qd,
-        tip,
+        tip_position(arm, fine.q),
         fine.ff,
         fine.fb,
         float(w),
@@ -383,3 +372,45 @@ def simulate(
         energy,
         scales,
     )
+
+
+def _converge(
+    model: mujoco.MjModel,
+    arm: PlanarArm,
+    trajectory: Trajectory,
+    knots: Array,
+    counts: Array,
+    w: float,
+    steps: int | None,
+    most: int,
+) -> tuple[Array, _Run, _Run]:
+    """Runs with ``counts`` steps per sample interval and with twice the step; while the
+    estimated errors exceed their targets (and ``steps`` was not given), halve the step.
+    Returns the finest run's boundaries, that run and the one before it."""
+    t, q0, qd0 = trajectory.t, trajectory.q[0], trajectory.qd[0]
+    bounds, where = _boundaries(knots, counts, len(t))
+    plan = _Plan.tabulate(arm, trajectory, bounds, w)
+    coarse = _run(model, plan.coarse(), where // 2, q0, qd0)
+    fine = _run(model, plan, where, q0, qd0)
+    error, energy = _differences(fine, coarse)
+    # Not "error <= ACCURACY": a NaN (a run that diverged) stops here too.
+    while (
+        steps is None
+        and (error > ACCURACY or energy > ENERGY_ACCURACY)
+        and 2 * counts.sum() <= most
+    ):
+        counts = 2 * counts
+        bounds, where = _boundaries(knots, counts, len(t))
+        plan = _Plan.tabulate(arm, trajectory, bounds, w)
+        coarse, fine = fine, _run(model, plan, where, q0, qd0)
+        error, energy = _differences(fine, coarse)
+    return bounds, fine, coarse
+
+
+def _first_step(span: float, scales: TimeScales, steps: int | None, most: int) -> float:
+    """The first try's step [s]: given by ``steps``, or from the fastest rate within
+    [span / most, span / MIN_STEPS]."""
+    if steps is not None:
+        return span / max(int(steps), 2)
+    h = min(span / MIN_STEPS, STEP_FRACTION / scales.fastest)
+    return max(h, span / most)

@@ -140,14 +140,46 @@ class PlanarArm:
     limits: JointLimits = field(default_factory=JointLimits)
 
     def __post_init__(self) -> None:
+        lengths, masses, com, inertias = self._link_parameters()
+        radius = real_number(self.link_radius, "arm.link_radius", ArmError)
+        require(radius >= 0, ArmError, f"arm.link_radius must be >= 0, got {fmt(radius)}")
+        check_range("arm.link_radius", radius, ArmError)
+        gravity = real_number(self.gravity, "arm.gravity", ArmError)
+        require(
+            gravity >= 0,
+            ArmError,
+            f"arm.gravity must be >= 0 (it acts along -y), got {fmt(gravity)}",
+        )
+        check_range("arm.gravity", gravity, ArmError)
+        base = real_vector(self.base, "arm.base", ArmError)
+        require(len(base) == 2, ArmError, f"arm.base must have 2 entries [x, y], got {len(base)}")
+        _in_range(base, "arm.base")
+        limits = self.limits
+        require(
+            isinstance(limits, JointLimits),
+            ArmError,
+            f"arm.limits must be a JointLimits, got {type(limits).__name__}",
+        )
+        limits._check_length(len(lengths))
+        for name, value in (
+            ("lengths", lengths),
+            ("masses", masses),
+            ("com_fractions", com),
+            ("inertias", inertias),
+            ("base", base),
+        ):
+            object.__setattr__(self, name, readonly(value))
+        object.__setattr__(self, "link_radius", radius)
+        object.__setattr__(self, "gravity", gravity)
+
+    def _link_parameters(self) -> tuple[NDArray[np.float64], ...]:
+        """(lengths, masses, com_fractions, inertias), each (n,), checked."""
         lengths = real_vector(self.lengths, "arm.lengths", ArmError)
         n = len(lengths)
         require(n >= 1, ArmError, "arm.lengths must have at least one entry (one per link)")
         most = int(LIMITS["arm.links"].high)
         require(
-            n <= most,
-            ArmError,
-            f"arm.lengths must have at most {most} entries (links), got {n}",
+            n <= most, ArmError, f"arm.lengths must have at most {most} entries (links), got {n}"
         )
         each_positive(lengths, "arm.lengths", ArmError)
         _in_range(lengths, "arm.lengths")
@@ -170,36 +202,7 @@ class PlanarArm:
             inertias = real_vector(self.inertias, "arm.inertias", ArmError, length=n)
             each_nonnegative(inertias, "arm.inertias", ArmError)
             _in_range(inertias, "arm.inertias")
-        radius = real_number(self.link_radius, "arm.link_radius", ArmError)
-        require(radius >= 0, ArmError, f"arm.link_radius must be >= 0, got {fmt(radius)}")
-        check_range("arm.link_radius", radius, ArmError)
-        gravity = real_number(self.gravity, "arm.gravity", ArmError)
-        require(
-            gravity >= 0,
-            ArmError,
-            f"arm.gravity must be >= 0 (it acts along -y), got {fmt(gravity)}",
-        )
-        check_range("arm.gravity", gravity, ArmError)
-        base = real_vector(self.base, "arm.base", ArmError)
-        require(len(base) == 2, ArmError, f"arm.base must have 2 entries [x, y], got {len(base)}")
-        _in_range(base, "arm.base")
-        limits = self.limits
-        require(
-            isinstance(limits, JointLimits),
-            ArmError,
-            f"arm.limits must be a JointLimits, got {type(limits).__name__}",
-        )
-        limits._check_length(n)
-        for name, value in (
-            ("lengths", lengths),
-            ("masses", masses),
-            ("com_fractions", com),
-            ("inertias", inertias),
-            ("base", base),
-        ):
-            object.__setattr__(self, name, readonly(value))
-        object.__setattr__(self, "link_radius", radius)
-        object.__setattr__(self, "gravity", gravity)
+        return lengths, masses, com, inertias
 
     # -- derived quantities -------------------------------------------------------------
 
