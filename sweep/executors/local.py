@@ -1,0 +1,210 @@
+"""A pool of worker processes on this machine, with per-point timeouts that really stop a
+runaway plan.
+
+Each worker is a separate process (started with ``spawn``: no state inherited from the
+parent) holding one point at a time, so at most ``workers`` points are in flight and the
+parent pulls the next point only when a worker is free. A point past its timeout has its
+worker killed (SIGKILL) and replaced; a worker that dies (killed, out of memory, a crash in
+C code) is noticed through its process sentinel and replaced; either way the point becomes
+a row. Workers ignore SIGINT: Ctrl-C reaches the parent, which stops them all.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import time
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+from ..row import failure_row
+from ..worker import PlanFunction, PointTask, limit_blas, run_points
+from .base import Finished
+
+__all__ = ["LocalPool", "default_workers"]
+
+
+def default_workers() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _worker_main(conn: Connection, plan: PlanFunction | None) -> None:
+    """A worker's loop: a list of tasks in, their rows out, until ``None``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    limit_blas()
+    import planner  # noqa: F401 (imported before "ready", so no task pays for it)
+
+    conn.send(("ready", os.getpid()))
+    while True:
+        try:
+            tasks = conn.recv()
+        except EOFError:
+            return
+        if tasks is None:
+            return
+        conn.send(("done", run_points(tasks, plan)))
+
+
+@dataclass
+class _Worker:
+    process: Any
+    conn: Connection
+    ready: bool = False
+    task: PointTask | None = None
+    started: float = 0.0
+    pid: int = 0
+    _closed: bool = field(default=False, repr=False)
+
+    def stop(self, kill: bool) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if kill:
+                self.process.kill()
+            else:
+                self.conn.send(None)
+        except (OSError, ValueError):
+            pass
+        self.process.join(timeout=None if kill else 5.0)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+        self.process.close()
+
+
+def _death(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"killed by signal {-exitcode}"
+    return f"exit status {exitcode}"
+
+
+class LocalPool:
+    """``workers`` processes on this machine.
+
+    Args:
+        workers: processes (default: the CPUs this process may use).
+        timeout: the most a point may take [s] (load, plan, validation, saving), or None.
+        plan: the planning function the workers call (default :func:`planner.plan`); it
+            must be importable by name (a module-level function), as the workers are
+            separate interpreters.
+    """
+
+    name = "local"
+
+    def __init__(
+        self,
+        workers: int | None = None,
+        timeout: float | None = None,
+        plan: PlanFunction | None = None,
+    ) -> None:
+        self.workers = workers or default_workers()
+        if self.workers < 1:
+            raise ValueError("workers must be >= 1")
+        self.timeout = timeout
+        self.plan = plan
+        self._ctx = mp.get_context("spawn")
+        self._pool: list[_Worker] = []
+
+    def _start(self) -> _Worker:
+        parent, child = self._ctx.Pipe(duplex=True)
+        process = self._ctx.Process(
+            target=_worker_main, args=(child, self.plan), name="armplan-sweep-worker", daemon=True
+        )
+        process.start()
+        child.close()
+        return _Worker(process, parent)
+
+    def __enter__(self) -> LocalPool:
+        self._pool = [self._start() for _ in range(self.workers)]
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        interrupted = exc[0] is not None
+        for w in self._pool:
+            w.stop(kill=interrupted or w.task is not None)
+        self._pool = []
+
+    def _replace(self, w: _Worker) -> None:
+        w.stop(kill=True)
+        self._pool[self._pool.index(w)] = self._start()
+
+    def run(self, tasks: Iterable[PointTask]) -> Iterator[Finished]:
+        """See :class:`~sweep.executors.base.Executor`."""
+        if not self._pool:
+            raise RuntimeError("LocalPool.run outside its with-block")
+        source = iter(tasks)
+        exhausted = False
+        while True:
+            if not exhausted:
+                for w in self._pool:
+                    if w.ready and w.task is None:
+                        task = next(source, None)
+                        if task is None:
+                            exhausted = True
+                            break
+                        w.conn.send([task])
+                        w.task, w.started = task, time.perf_counter()
+            busy = [w for w in self._pool if w.task is not None]
+            if exhausted and not busy:
+                return
+            wait_s = None
+            if self.timeout is not None and busy:
+                now = time.perf_counter()
+                wait_s = max(0.0, min(w.started + self.timeout - now for w in busy))
+            handles = {}
+            for w in self._pool:
+                handles[w.conn] = w
+                handles[w.process.sentinel] = w
+            ready = wait(list(handles), timeout=wait_s)
+            seen: set[int] = set()
+            for h in ready:
+                w = handles[h]
+                if id(w) in seen:
+                    continue
+                seen.add(id(w))
+                yield from self._collect(w)
+            if self.timeout is not None:
+                now = time.perf_counter()
+                for w in list(self._pool):
+                    if w.task is not None and now - w.started > self.timeout:
+                        task, wall = w.task, now - w.started
+                        self._replace(w)
+                        message = f"stopped after {self.timeout:g} s (the timeout)"
+                        yield Finished(task, failure_row("timeout", message), wall)
+
+    def _collect(self, w: _Worker) -> Iterator[Finished]:
+        """What worker ``w`` has to say: ready, a result, or its death."""
+        while w.conn.poll():
+            try:
+                kind, payload = w.conn.recv()
+            except (EOFError, OSError):
+                break
+            if kind == "ready":
+                w.ready, w.pid = True, payload
+            elif kind == "done" and w.task is not None:
+                task = w.task
+                w.task = None
+                for _index, row, wall in payload:
+                    yield Finished(task, row, wall)
+                return
+        if not w.process.is_alive():
+            task, code = w.task, w.process.exitcode
+            wall = time.perf_counter() - w.started
+            self._replace(w)
+            if task is not None:
+                message = f"the worker process died while planning this point ({_death(code)})"
+                yield Finished(task, failure_row("error", message), wall)
+            elif not w.ready:
+                raise RuntimeError(f"a sweep worker failed to start ({_death(code)})")

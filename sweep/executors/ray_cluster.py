@@ -1,0 +1,223 @@
+"""Points as Ray tasks: on a local Ray instance bound to 127.0.0.1, or on a cluster.
+
+One task per point (or per small batch, ``batch``), each asking for ``num_cpus=1``; at most
+``in_flight`` tasks are submitted at a time (back-pressure: the sweep's points are
+generated only as tasks finish). A task whose worker process dies is retried by Ray
+(``max_retries``); when the retries are used up the point becomes an ``error`` row. The
+timeout is counted from when a task is assumed to start: tasks are taken to run in
+submission order, as many at once as the cluster has CPUs. A task past it is cancelled
+with ``force=True``, which kills its worker process. A batch that fails or times out is
+run again one point per task, so each point gets its own row and its own timeout.
+
+Workers on a cluster need armplan installed (the same version as here).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections import deque
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import SweepError
+from ..row import failure_row
+from ..worker import PlanFunction, PointTask, run_points
+from .base import Finished
+
+__all__ = ["RayCluster", "start_local_ray"]
+
+
+def _import_ray(local: bool) -> Any:
+    """Import Ray; for a local instance, first make it use the loopback address."""
+    if local:
+        # Ray picks the node's address from its first network interface unless cluster
+        # mode is off; with it off, every Ray server of the instance listens on 127.0.0.1.
+        os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    try:
+        import ray
+    except ImportError:
+        raise SweepError(
+            "--ray needs Ray: pip install 'armplan[ray]' (or pip install ray)"
+        ) from None
+    if local and "ray._private.ray_constants" in sys.modules:
+        # Ray imported before this call read the variable already.
+        sys.modules["ray._private.ray_constants"].ENABLE_RAY_CLUSTER = False
+    return ray
+
+
+def start_local_ray(num_cpus: int) -> Any:
+    """Start a local Ray instance of ``num_cpus`` CPUs bound to 127.0.0.1 (no dashboard);
+    returns the ``ray`` module. Raises :class:`SweepError` if Ray would listen elsewhere."""
+    ray = _import_ray(local=True)
+    ray.init(
+        num_cpus=num_cpus,
+        include_dashboard=False,
+        log_to_driver=False,
+        logging_level="WARNING",
+        _node_ip_address="127.0.0.1",
+    )
+    ip = ray.util.get_node_ip_address()
+    if ip != "127.0.0.1":
+        ray.shutdown()
+        raise SweepError(f"the local Ray instance would listen on {ip}, not 127.0.0.1")
+    return ray
+
+
+@dataclass
+class _InFlight:
+    tasks: list[PointTask]
+    submitted: float
+    started: float | None = None
+
+
+class RayCluster:
+    """Ray as the executor.
+
+    Args:
+        address: a cluster to join (``ray.init(address=...)``, e.g. ``ray://head:10001`` or
+            ``auto``); None starts a local instance (stopped again at the end) unless Ray is
+            already initialised in this process, which is then used as it is.
+        workers: CPUs of the local instance (default: this machine's).
+        timeout: the most a point may take [s], or None.
+        plan: the planning function (default :func:`planner.plan`).
+        batch: points per task (1: one task per point).
+        max_retries: times Ray re-runs a task whose worker died.
+        in_flight: tasks submitted at once (default: twice the cluster's CPUs).
+    """
+
+    name = "ray"
+
+    def __init__(
+        self,
+        address: str | None = None,
+        workers: int | None = None,
+        timeout: float | None = None,
+        plan: PlanFunction | None = None,
+        batch: int = 1,
+        max_retries: int = 2,
+        in_flight: int | None = None,
+    ) -> None:
+        if batch < 1:
+            raise ValueError("batch must be >= 1")
+        self.address = address
+        self.timeout = timeout
+        self.plan = plan
+        self.batch = batch
+        self.max_retries = max_retries
+        self._in_flight = in_flight
+        self._requested = workers
+        self.workers = 0
+        self._ray: Any = None
+        self._started = False
+
+    def __enter__(self) -> RayCluster:
+        from .local import default_workers
+
+        if self.address is None:
+            ray = _import_ray(local=True)
+            if not ray.is_initialized():
+                ray = start_local_ray(self._requested or default_workers())
+                self._started = True
+        else:
+            ray = _import_ray(local=False)
+            if not ray.is_initialized():
+                try:
+                    ray.init(address=self.address, log_to_driver=False, logging_level="WARNING")
+                except (ConnectionError, RuntimeError, ValueError) as exc:
+                    raise SweepError(f"--ray {self.address}: cannot join: {exc}") from None
+                self._started = True
+        self._ray = ray
+        self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self._remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(run_points)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._started and self._ray is not None:
+            self._ray.shutdown()
+        self._ray = None
+
+    def run(self, tasks: Iterable[PointTask]) -> Iterator[Finished]:
+        """See :class:`~sweep.executors.base.Executor`."""
+        ray = self._ray
+        if ray is None:
+            raise RuntimeError("RayCluster.run outside its with-block")
+        errors = ray.exceptions
+        limit = self._in_flight or 2 * self.workers
+        source = iter(tasks)
+        retry: deque[PointTask] = deque()
+        flights: dict[Any, _InFlight] = {}  # insertion order = submission order
+        exhausted = False
+        try:
+            while True:
+                while len(flights) < limit:
+                    batch = [retry.popleft()] if retry else self._take(source)
+                    if not batch:
+                        exhausted = True
+                        break
+                    ref = self._remote.remote(batch, self.plan)
+                    flights[ref] = _InFlight(batch, time.perf_counter())
+                if not flights and exhausted and not retry:
+                    return
+                now = time.perf_counter()
+                for f in list(flights.values())[: self.workers]:
+                    if f.started is None:
+                        f.started = now
+                wait_s = 1.0
+                if self.timeout is not None:
+                    ends = [
+                        f.started + self.timeout * len(f.tasks)
+                        for f in flights.values()
+                        if f.started is not None
+                    ]
+                    wait_s = max(0.0, min([wait_s, *(e - now for e in ends)]))
+                ready, _ = ray.wait(list(flights), num_returns=1, timeout=wait_s)
+                for ref in ready:
+                    f = flights.pop(ref)
+                    try:
+                        results = ray.get(ref)
+                    except errors.RayError as exc:
+                        if len(f.tasks) > 1:
+                            retry.extend(f.tasks)
+                            continue
+                        wall = time.perf_counter() - (f.started or f.submitted)
+                        yield Finished(f.tasks[0], failure_row("error", _lost(exc, errors)), wall)
+                        continue
+                    for task, (_index, row, wall) in zip(f.tasks, results, strict=True):
+                        yield Finished(task, row, wall)
+                if self.timeout is not None:
+                    yield from self._expire(flights, retry)
+        finally:
+            for ref in flights:
+                ray.cancel(ref, force=True)
+
+    def _take(self, source: Iterator[PointTask]) -> list[PointTask]:
+        batch = []
+        for task in source:
+            batch.append(task)
+            if len(batch) == self.batch:
+                break
+        return batch
+
+    def _expire(self, flights: dict[Any, _InFlight], retry: deque[PointTask]) -> Iterator[Finished]:
+        now = time.perf_counter()
+        timeout = self.timeout or 0.0
+        for ref, f in list(flights.items()):
+            if f.started is not None and now - f.started > timeout * len(f.tasks):
+                del flights[ref]
+                self._ray.cancel(ref, force=True)
+                if len(f.tasks) > 1:
+                    retry.extend(f.tasks)
+                else:
+                    message = f"stopped after {timeout:g} s (the timeout)"
+                    yield Finished(f.tasks[0], failure_row("timeout", message), now - f.started)
+
+
+def _lost(exc: BaseException, errors: Any) -> str:
+    if isinstance(exc, errors.WorkerCrashedError | errors.NodeDiedError):
+        return f"the worker process died while planning this point ({type(exc).__name__})"
+    first = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {first[0] if first else ''}".rstrip(": ")
