@@ -282,6 +282,11 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--paper-arm", action="store_true", help="the paper's 3R arm alone")
     m.add_argument("-o", "--output", type=Path, required=True, help="the .xml file to write")
     m.set_defaults(run=_cmd_model)
+    from sweep import command as sweep_command
+
+    s = sub.add_parser("sweep", help="plan many variants of a scenario into one Parquet table")
+    sweep_command.configure(s)
+    s.set_defaults(run=sweep_command.execute)
     return p
 
 
