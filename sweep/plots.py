@@ -164,6 +164,7 @@ def _objective_vs(d: _Data, key: str, out: Path) -> Path:
     ax.set_xlabel(axis_label(key))
     ax.set_ylabel(d.ylabel)
     ax.set_title(f"{d.spec.name}: objective against {key}", fontsize=11)
+    _derived_note(fig, d.spec)
     _style(ax)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8, frameon=False)
@@ -194,7 +195,7 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
         im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", norm=norm)
         for i, j in itertools.product(range(len(ub)), range(len(ua))):
             if np.isfinite(grid[i, j]):
-                if grid.size <= 120:
+                if grid.size <= 144:
                     shade = norm(grid[i, j])
                     ax.text(
                         j,
@@ -202,7 +203,7 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
                         f"{grid[i, j]:.3g}",
                         ha="center",
                         va="center",
-                        fontsize=7,
+                        fontsize=7 if grid.size <= 64 else 5.5,
                         color="black" if shade > 0.6 else "white",
                     )
             else:
@@ -210,11 +211,15 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
         if np.isfinite(grid).any():
             i, j = np.unravel_index(np.nanargmin(grid), grid.shape)
             ax.add_patch(_box(j, i))
-        ax.set_xticks(range(len(ua)), la if la is not None else [fmt_value(v) for v in ua])
+        ax.set_xticks(
+            range(len(ua)),
+            la if la is not None else [fmt_value(v) for v in ua],
+            rotation=45 if len(ua) > 6 else 0,
+        )
         ax.set_yticks(range(len(ub)), lb if lb is not None else [fmt_value(v) for v in ub])
         others = [c.name for c in d.spec.axes if c.name not in (a, b)]
         note = f" (best over {', '.join(others)})" if others else ""
-        title = f"{d.spec.name}: objective{note}"
+        title = f"{d.spec.name}: best objective in each cell{note}"
         if any(np.isnan(grid).ravel()):
             title += "; \u00d7: no solved point"
     else:
@@ -239,10 +244,18 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
         if lb is not None:
             ax.set_yticks(range(len(lb)), lb)
     fig.colorbar(im, ax=ax, label=d.ylabel)
+    _derived_note(fig, d.spec)
     ax.set_xlabel(axis_label(a))
     ax.set_ylabel(axis_label(b))
     ax.set_title(title, fontsize=10)
     return _save(fig, out / f"heatmap_{slug(a)}__{slug(b)}.png")
+
+
+def _derived_note(fig: Figure, spec: SweepSpec) -> None:
+    if spec.derived:
+        text = "; ".join(f"{x.name} = {x.expression.text}" for x in spec.derived)
+        fig.get_layout_engine().set(h_pad=0.08)
+        fig.supxlabel(f"derived: {text}", fontsize=7, color="0.35")
 
 
 def _box(j: float, i: float) -> Any:
@@ -273,7 +286,7 @@ def _pareto(d: _Data, out: Path) -> Path:
         key = tuple(f"{k} = {fmt_value(d.values[k][i])}" for k in others)
         designs.setdefault(key, np.zeros(len(t), dtype=bool))[i] = True
     fig = _figure(11.0, 4.6)
-    ax_j, ax_p = fig.subplots(1, 2)
+    ax_j, ax_p = fig.subplots(1, 2, sharex=True)
     per_design = len(designs) <= _MAX_DESIGNS and all(m.sum() >= 2 for m in designs.values())
     if per_design:
         ranked = sorted(
@@ -340,6 +353,7 @@ def _pareto(d: _Data, out: Path) -> Path:
     ax_p.set_title("peak mechanical power, max over t of sum_i |qd_i tau_i|", fontsize=10)
     ax_j.legend(fontsize=7.5, frameon=False)
     fig.suptitle(f"{d.spec.name}: power against duration", fontsize=12)
+    _derived_note(fig, d.spec)
     return _save(fig, out / "pareto_duration.png")
 
 

@@ -1,9 +1,10 @@
 """A pool of worker processes on this machine, with per-point timeouts that really stop a
 runaway plan.
 
-Each worker is a separate process (started with ``spawn``: no state inherited from the
-parent) holding one point at a time, so at most ``workers`` points are in flight and the
-parent pulls the next point only when a worker is free. A point past its timeout has its
+Each worker is a separate process (started with ``spawn``, so no state is inherited from
+the parent, and only once a point needs it) holding one point at a time, so at most
+``workers`` points are in flight and the parent pulls the next point only when a worker
+is free. A point past its timeout has its
 worker killed (SIGKILL) and replaced; a worker that dies (killed, out of memory, a crash in
 C code) is noticed through its process sentinel and replaced; either way the point becomes
 a row. Workers ignore SIGINT: Ctrl-C reaches the parent, which stops them all.
@@ -11,6 +12,7 @@ a row. Workers ignore SIGINT: Ctrl-C reaches the parent, which stops them all.
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing as mp
 import os
 import signal
@@ -116,6 +118,7 @@ class LocalPool:
         self.plan = plan
         self._ctx = mp.get_context("spawn")
         self._pool: list[_Worker] = []
+        self._entered = False
 
     def _start(self) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
@@ -127,7 +130,7 @@ class LocalPool:
         return _Worker(process, parent)
 
     def __enter__(self) -> LocalPool:
-        self._pool = [self._start() for _ in range(self.workers)]
+        self._entered = True
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -135,6 +138,7 @@ class LocalPool:
         for w in self._pool:
             w.stop(kill=interrupted or w.task is not None)
         self._pool = []
+        self._entered = False
 
     def _replace(self, w: _Worker) -> None:
         w.stop(kill=True)
@@ -142,9 +146,15 @@ class LocalPool:
 
     def run(self, tasks: Iterable[PointTask]) -> Iterator[Finished]:
         """See :class:`~sweep.executors.base.Executor`."""
-        if not self._pool:
+        if not self._entered:
             raise RuntimeError("LocalPool.run outside its with-block")
         source = iter(tasks)
+        first = next(source, None)
+        if first is None:
+            return  # nothing to plan: no worker is started
+        source = itertools.chain([first], source)
+        if not self._pool:
+            self._pool = [self._start() for _ in range(self.workers)]
         exhausted = False
         while True:
             if not exhausted:
