@@ -349,7 +349,12 @@ def _pareto(d: _Data, out: Path) -> Path:
         _style(ax)
     if _log_scale(d.objective[ok]):
         ax_j.set_yscale("log")
-    ax_j.set_title("objective against duration (filled: Pareto front of the design)", fontsize=10)
+    ax_j.set_title(
+        "objective against duration (filled: each design's Pareto front)"
+        if per_design
+        else "objective against duration, Pareto front of all points",
+        fontsize=10,
+    )
     ax_p.set_title("peak mechanical power, max over t of sum_i |qd_i tau_i|", fontsize=10)
     ax_j.legend(fontsize=7.5, frameon=False)
     fig.suptitle(f"{d.spec.name}: power against duration", fontsize=12)

@@ -51,14 +51,16 @@ class Progress:
         self.quiet = quiet
         self.tty = not quiet and self.out.isatty()
         self.interval, self.width = interval, width
-        self._start = time.perf_counter()
         self._finished_here = 0
-        self._last = 0.0 if self.tty else self._start
+        self._first: float | None = None
+        self._last = 0.0 if self.tty else time.perf_counter()
         self._shown = 0
 
     def _line(self) -> str:
-        elapsed = time.perf_counter() - self._start
-        rate = self._finished_here / elapsed if elapsed > 0 else 0.0
+        # The rate from the first finished point on: workers' start-up is not planning.
+        elapsed = time.perf_counter() - (self._first or 0.0)
+        n = self._finished_here - 1
+        rate = n / elapsed if self._first is not None and n > 0 and elapsed > 0 else 0.0
         left = self.total - self.done
         eta = f"ETA {format_duration(left / rate)}" if rate > 0 and left > 0 else "ETA -"
         pct = 100.0 * self.done / self.total if self.total else 100.0
@@ -74,6 +76,8 @@ class Progress:
         """One more point finished (``failed``: not solved)."""
         self.done += 1
         self._finished_here += 1
+        if self._first is None:
+            self._first = time.perf_counter()
         self.failed += bool(failed)
         self.show()
 

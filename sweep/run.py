@@ -9,6 +9,7 @@ skipped.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import signal
 import time
@@ -118,7 +119,7 @@ def run(
     spec_or_path: SweepSpec | str | Path,
     *,
     out: str | Path | None = None,
-    executor: Literal["local", "ray"] = "local",
+    executor: Literal["local", "ray"] | Executor = "local",
     workers: int | None = None,
     ray_address: str | None = None,
     timeout: float | None = None,
@@ -134,7 +135,10 @@ def run(
     Args:
         spec_or_path: a sweep file or a :class:`SweepSpec`.
         out: the output folder (default ``out/NAME``).
-        executor: ``local`` (processes on this machine) or ``ray``.
+        executor: ``local`` (processes on this machine), ``ray``, or an executor already
+            entered (``with LocalPool(2) as pool: run(a, executor=pool); run(b,
+            executor=pool)`` keeps its workers for both sweeps; ``workers``, ``timeout``,
+            ``plan`` and ``batch`` are then the executor's own).
         workers: local processes, or the CPUs of a local Ray instance (default: this
             machine's CPUs).
         ray_address: a Ray cluster to join (default: start a local instance).
@@ -157,7 +161,12 @@ def run(
         raise SweepError(f"workers must be >= 1, got {workers!r}")
     out_dir = Path(out) if out is not None else Path("out") / spec.name
     store = ResultStore(out_dir, schema(spec))
-    ex = _make_executor(executor, workers, ray_address, timeout, plan, batch)
+    owned = isinstance(executor, str)
+    ex = (
+        _make_executor(executor, workers, ray_address, timeout, plan, batch)
+        if isinstance(executor, str)
+        else executor
+    )
     done = store.open()
     kinds = {a.name: a.kind for a in spec.axes} | {d.name: "float" for d in spec.derived}
     order: dict[str, int] = {}
@@ -215,7 +224,7 @@ def run(
 
     try:
         try:
-            with ex:
+            with ex if owned else contextlib.nullcontext(ex):
                 progress.show(force=True)
                 for fin in ex.run(tasks()):
                     write(pending.pop(fin.task.index), fin.row)

@@ -23,7 +23,7 @@ def _values(row: dict[str, Any], keys: tuple[str, ...], skip: str = "") -> str:
     for k in keys:
         if k == skip:
             continue
-        u = unit_of(k)
+        u = unit_of(k) if row[k] is not None else ""
         parts.append(f"{k} = {fmt_value(row[k])}" + (f" {u}" if u else ""))
     return ", ".join(parts)
 

@@ -3,12 +3,21 @@
 The same function runs under every executor, so a point gives the same row whichever ran
 it. BLAS is held to one thread per worker process (threadpoolctl): the workers are the
 parallelism, and a multi-threaded BLAS on busy cores slows SLSQP many times over.
+
+A point's timeout is kept in the worker itself by a real-time interval timer (SIGALRM):
+at the limit the plan is interrupted where it stands, the point becomes a ``timeout`` row,
+and the worker goes on with the next point. Code that does not return to the interpreter
+(a hang inside a C extension) does not see the signal; the executors therefore also kill a
+worker that overruns its timeout by a grace period.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,7 +26,15 @@ import planner
 
 from .row import failure_row, plan_row
 
-__all__ = ["PlanFunction", "PointTask", "limit_blas", "run_point", "run_points"]
+__all__ = [
+    "PlanFunction",
+    "PointTask",
+    "PointTimeout",
+    "limit_blas",
+    "run_point",
+    "run_points",
+    "timeout_message",
+]
 
 #: Plans a scenario: :func:`planner.plan` unless the caller gives another.
 PlanFunction = Callable[[planner.Scenario], planner.PlanResult]
@@ -45,6 +62,34 @@ class PointTask:
     validate: bool = False
     trajectory_path: str | None = None
     trajectory_name: str | None = None
+
+
+class PointTimeout(BaseException):
+    """Raised in a worker when a point reaches its timeout (a BaseException, so that no
+    ``except Exception`` on the way swallows it)."""
+
+
+def timeout_message(seconds: float) -> str:
+    return f"stopped after {seconds:g} s (the timeout)"
+
+
+@contextmanager
+def _alarm(seconds: float | None) -> Iterator[None]:
+    """Raise :class:`PointTimeout` in this (main) thread after ``seconds`` [s]."""
+    if not seconds or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def fire(_signum: int, _frame: object) -> None:
+        raise PointTimeout
+
+    previous = signal.signal(signal.SIGALRM, fire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 def limit_blas() -> None:
@@ -103,12 +148,17 @@ def run_point(task: PointTask, plan: PlanFunction | None = None) -> dict[str, An
 
 
 def run_points(
-    tasks: Sequence[PointTask], plan: PlanFunction | None = None
+    tasks: Sequence[PointTask], plan: PlanFunction | None = None, timeout: float | None = None
 ) -> list[tuple[int, dict[str, Any], float]]:
-    """(index, result columns, wall time [s]) of each task, in order."""
+    """(index, result columns, wall time [s]) of each task, in order; each task stopped
+    after ``timeout`` [s] if given."""
     out = []
     for task in tasks:
         t0 = time.perf_counter()
-        row = run_point(task, plan)
+        try:
+            with _alarm(timeout):
+                row = run_point(task, plan)
+        except PointTimeout:
+            row = failure_row("timeout", timeout_message(timeout or 0.0))
         out.append((task.index, row, time.perf_counter() - t0))
     return out

@@ -52,3 +52,12 @@ def plan_with_faults(scenario: planner.Scenario) -> planner.PlanResult:
     if scenario.duration == HANG_AT:
         return plan_or_hang(scenario)
     return plan_or_die(scenario)
+
+
+def plan_or_block(scenario: planner.Scenario) -> planner.PlanResult:
+    """At HANG_AT, hang where the timer's signal has no effect (as a hang inside C code)."""
+    if scenario.duration == HANG_AT:
+        signal.signal(signal.SIGALRM, signal.SIG_IGN)
+        while True:
+            time.sleep(1.0)
+    return planner.plan(scenario)

@@ -126,6 +126,24 @@ def test_faults_become_rows_and_the_sweep_goes_on(tmp_path):
     assert elapsed < 30  # the hung point is stopped, not waited for
 
 
+def test_a_worker_that_ignores_its_timeout_is_killed(tmp_path):
+    path = write_sweep(tmp_path, "[axes]\nduration = [5.0, 8.0]")
+    outcome = sweep.run(
+        path,
+        out=tmp_path / "out",
+        workers=1,
+        timeout=1.0,
+        plan=sweep_hooks.plan_or_block,
+        plots=False,
+    )
+    rows = {r["duration"]: r for r in outcome.table.to_pylist()}
+    assert rows[8.0]["status"] == "timeout"
+    assert rows[8.0]["message"] == (
+        "stopped after 1 s (the timeout); its worker did not respond and was killed"
+    )
+    assert rows[5.0]["status"] == "solved"
+
+
 def test_bad_options_are_refused_before_any_work(tmp_path):
     path = write_sweep(tmp_path, FAST)
     with pytest.raises(sweep.SweepError, match="timeout must be > 0"):

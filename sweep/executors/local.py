@@ -23,7 +23,7 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from ..row import failure_row
-from ..worker import PlanFunction, PointTask, limit_blas, run_points
+from ..worker import PlanFunction, PointTask, limit_blas, run_points, timeout_message
 from .base import Finished
 
 __all__ = ["LocalPool", "default_workers"]
@@ -37,7 +37,7 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _worker_main(conn: Connection, plan: PlanFunction | None) -> None:
+def _worker_main(conn: Connection, plan: PlanFunction | None, timeout: float | None) -> None:
     """A worker's loop: a list of tasks in, their rows out, until ``None``."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     limit_blas()
@@ -51,7 +51,7 @@ def _worker_main(conn: Connection, plan: PlanFunction | None) -> None:
             return
         if tasks is None:
             return
-        conn.send(("done", run_points(tasks, plan)))
+        conn.send(("done", run_points(tasks, plan, timeout)))
 
 
 @dataclass
@@ -97,7 +97,8 @@ class LocalPool:
 
     Args:
         workers: processes (default: the CPUs this process may use).
-        timeout: the most a point may take [s] (load, plan, validation, saving), or None.
+        timeout: the most a point may take [s] (load, plan, validation, saving), or None;
+            kept by the worker, and by killing a worker that overruns it by ``grace`` [s].
         plan: the planning function the workers call (default :func:`planner.plan`); it
             must be importable by name (a module-level function), as the workers are
             separate interpreters.
@@ -110,8 +111,10 @@ class LocalPool:
         workers: int | None = None,
         timeout: float | None = None,
         plan: PlanFunction | None = None,
+        grace: float = 2.0,
     ) -> None:
         self.workers = workers or default_workers()
+        self.grace = grace
         if self.workers < 1:
             raise ValueError("workers must be >= 1")
         self.timeout = timeout
@@ -119,11 +122,15 @@ class LocalPool:
         self._ctx = mp.get_context("spawn")
         self._pool: list[_Worker] = []
         self._entered = False
+        self._exhausted = False
 
     def _start(self) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
         process = self._ctx.Process(
-            target=_worker_main, args=(child, self.plan), name="armplan-sweep-worker", daemon=True
+            target=_worker_main,
+            args=(child, self.plan, self.timeout),
+            name="armplan-sweep-worker",
+            daemon=True,
         )
         process.start()
         child.close()
@@ -141,8 +148,12 @@ class LocalPool:
         self._entered = False
 
     def _replace(self, w: _Worker) -> None:
+        """Kill ``w``; start another in its place while points may still come."""
         w.stop(kill=True)
-        self._pool[self._pool.index(w)] = self._start()
+        if self._exhausted:
+            self._pool.remove(w)
+        else:
+            self._pool[self._pool.index(w)] = self._start()
 
     def run(self, tasks: Iterable[PointTask]) -> Iterator[Finished]:
         """See :class:`~sweep.executors.base.Executor`."""
@@ -153,26 +164,27 @@ class LocalPool:
         if first is None:
             return  # nothing to plan: no worker is started
         source = itertools.chain([first], source)
-        if not self._pool:
-            self._pool = [self._start() for _ in range(self.workers)]
-        exhausted = False
+        while len(self._pool) < self.workers:
+            self._pool.append(self._start())
+        self._exhausted = False
         while True:
-            if not exhausted:
+            if not self._exhausted:
                 for w in self._pool:
                     if w.ready and w.task is None:
                         task = next(source, None)
                         if task is None:
-                            exhausted = True
+                            self._exhausted = True
                             break
                         w.conn.send([task])
                         w.task, w.started = task, time.perf_counter()
             busy = [w for w in self._pool if w.task is not None]
-            if exhausted and not busy:
+            if self._exhausted and not busy:
                 return
             wait_s = None
             if self.timeout is not None and busy:
                 now = time.perf_counter()
-                wait_s = max(0.0, min(w.started + self.timeout - now for w in busy))
+                limit = self.timeout + self.grace
+                wait_s = max(0.0, min(w.started + limit - now for w in busy))
             handles = {}
             for w in self._pool:
                 handles[w.conn] = w
@@ -188,11 +200,13 @@ class LocalPool:
             if self.timeout is not None:
                 now = time.perf_counter()
                 for w in list(self._pool):
-                    if w.task is not None and now - w.started > self.timeout:
+                    if w.task is not None and now - w.started > self.timeout + self.grace:
+                        # The worker did not stop itself (a hang in C code): kill it.
                         task, wall = w.task, now - w.started
                         self._replace(w)
-                        message = f"stopped after {self.timeout:g} s (the timeout)"
-                        yield Finished(task, failure_row("timeout", message), wall)
+                        row = failure_row("timeout", timeout_message(self.timeout))
+                        row["message"] += "; its worker did not respond and was killed"
+                        yield Finished(task, row, wall)
 
     def _collect(self, w: _Worker) -> Iterator[Finished]:
         """What worker ``w`` has to say: ready, a result, or its death."""

@@ -2,12 +2,14 @@
 
 One task per point (or per small batch, ``batch``), each asking for ``num_cpus=1``; at most
 ``in_flight`` tasks are submitted at a time (back-pressure: the sweep's points are
-generated only as tasks finish). A task whose worker process dies is retried by Ray
-(``max_retries``); when the retries are used up the point becomes an ``error`` row. The
-timeout is counted from when a task is assumed to start: tasks are taken to run in
-submission order, as many at once as the cluster has CPUs. A task past it is cancelled
-with ``force=True``, which kills its worker process. A batch that fails or times out is
-run again one point per task, so each point gets its own row and its own timeout.
+generated only as tasks finish). A task whose worker process or node dies is submitted
+again, up to ``max_retries`` times (the executor retries rather than Ray, so that each
+attempt is timed on its own); then the point becomes an ``error`` row. The timeout is kept
+in the worker (:mod:`sweep.worker`); a task that does not stop itself is cancelled with
+``force=True``, which kills its worker process, ``grace`` seconds past its timeout counted
+from when it is assumed to start (tasks are taken to run in submission order, as many at
+once as the cluster has CPUs). A batch that dies or is cancelled is run again one point
+per task, so each point gets its own row.
 
 Workers on a cluster need armplan installed (the same version as here).
 """
@@ -24,7 +26,7 @@ from typing import Any
 
 from ..errors import SweepError
 from ..row import failure_row
-from ..worker import PlanFunction, PointTask, run_points
+from ..worker import PlanFunction, PointTask, run_points, timeout_message
 from .base import Finished
 
 __all__ = ["RayCluster", "start_local_ray"]
@@ -71,6 +73,7 @@ def start_local_ray(num_cpus: int) -> Any:
 class _InFlight:
     tasks: list[PointTask]
     submitted: float
+    attempt: int = 1
     started: float | None = None
 
 
@@ -85,8 +88,10 @@ class RayCluster:
         timeout: the most a point may take [s], or None.
         plan: the planning function (default :func:`planner.plan`).
         batch: points per task (1: one task per point).
-        max_retries: times Ray re-runs a task whose worker died.
+        max_retries: times a point whose worker died is submitted again.
         in_flight: tasks submitted at once (default: twice the cluster's CPUs).
+        grace: [s] beyond its timeout before a task that did not stop itself (a hang in C
+            code) is cancelled, its worker killed; generous, as a task's start is estimated.
     """
 
     name = "ray"
@@ -100,6 +105,7 @@ class RayCluster:
         batch: int = 1,
         max_retries: int = 2,
         in_flight: int | None = None,
+        grace: float = 30.0,
     ) -> None:
         if batch < 1:
             raise ValueError("batch must be >= 1")
@@ -108,6 +114,7 @@ class RayCluster:
         self.plan = plan
         self.batch = batch
         self.max_retries = max_retries
+        self.grace = grace
         self._in_flight = in_flight
         self._requested = workers
         self.workers = 0
@@ -132,7 +139,7 @@ class RayCluster:
                 self._started = True
         self._ray = ray
         self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        self._remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(run_points)
+        self._remote = ray.remote(num_cpus=1, max_retries=0)(run_points)
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -148,18 +155,24 @@ class RayCluster:
         errors = ray.exceptions
         limit = self._in_flight or 2 * self.workers
         source = iter(tasks)
-        retry: deque[PointTask] = deque()
+        retry: deque[tuple[PointTask, int]] = deque()
         flights: dict[Any, _InFlight] = {}  # insertion order = submission order
         exhausted = False
+        lost = (errors.WorkerCrashedError, errors.NodeDiedError, errors.ObjectLostError)
         try:
             while True:
                 while len(flights) < limit:
-                    batch = [retry.popleft()] if retry else self._take(source)
+                    attempt = 1
+                    if retry:
+                        task, attempt = retry.popleft()
+                        batch = [task]
+                    else:
+                        batch = [] if exhausted else self._take(source)
                     if not batch:
                         exhausted = True
                         break
-                    ref = self._remote.remote(batch, self.plan)
-                    flights[ref] = _InFlight(batch, time.perf_counter())
+                    ref = self._remote.remote(batch, self.plan, self.timeout)
+                    flights[ref] = _InFlight(batch, time.perf_counter(), attempt)
                 if not flights and exhausted and not retry:
                     return
                 now = time.perf_counter()
@@ -169,7 +182,7 @@ class RayCluster:
                 wait_s = 1.0
                 if self.timeout is not None:
                     ends = [
-                        f.started + self.timeout * len(f.tasks)
+                        f.started + self.timeout * len(f.tasks) + self.grace
                         for f in flights.values()
                         if f.started is not None
                     ]
@@ -181,10 +194,14 @@ class RayCluster:
                         results = ray.get(ref)
                     except errors.RayError as exc:
                         if len(f.tasks) > 1:
-                            retry.extend(f.tasks)
+                            retry.extend((t, 1) for t in f.tasks)
+                            continue
+                        if isinstance(exc, lost) and f.attempt <= self.max_retries:
+                            retry.append((f.tasks[0], f.attempt + 1))
                             continue
                         wall = time.perf_counter() - (f.started or f.submitted)
-                        yield Finished(f.tasks[0], failure_row("error", _lost(exc, errors)), wall)
+                        row = failure_row("error", _lost(exc, lost, f.attempt))
+                        yield Finished(f.tasks[0], row, wall)
                         continue
                     for task, (_index, row, wall) in zip(f.tasks, results, strict=True):
                         yield Finished(task, row, wall)
@@ -202,22 +219,26 @@ class RayCluster:
                 break
         return batch
 
-    def _expire(self, flights: dict[Any, _InFlight], retry: deque[PointTask]) -> Iterator[Finished]:
+    def _expire(
+        self, flights: dict[Any, _InFlight], retry: deque[tuple[PointTask, int]]
+    ) -> Iterator[Finished]:
         now = time.perf_counter()
         timeout = self.timeout or 0.0
         for ref, f in list(flights.items()):
-            if f.started is not None and now - f.started > timeout * len(f.tasks):
+            if f.started is not None and now - f.started > timeout * len(f.tasks) + self.grace:
                 del flights[ref]
                 self._ray.cancel(ref, force=True)
                 if len(f.tasks) > 1:
-                    retry.extend(f.tasks)
+                    retry.extend((t, 1) for t in f.tasks)
                 else:
-                    message = f"stopped after {timeout:g} s (the timeout)"
-                    yield Finished(f.tasks[0], failure_row("timeout", message), now - f.started)
+                    row = failure_row("timeout", timeout_message(timeout))
+                    row["message"] += "; its worker did not respond and was killed"
+                    yield Finished(f.tasks[0], row, now - f.started)
 
 
-def _lost(exc: BaseException, errors: Any) -> str:
-    if isinstance(exc, errors.WorkerCrashedError | errors.NodeDiedError):
-        return f"the worker process died while planning this point ({type(exc).__name__})"
+def _lost(exc: BaseException, lost: tuple[type, ...], attempts: int) -> str:
+    if isinstance(exc, lost):
+        tries = f"{attempts} attempt{'s' if attempts != 1 else ''}"
+        return f"the worker process died while planning this point ({tries}; {type(exc).__name__})"
     first = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {first[0] if first else ''}".rstrip(": ")
