@@ -200,7 +200,7 @@ def run(
                 p.index,
                 p.scenario_hash,
                 p.text,
-                f"{spec.name}-{p.index}",
+                spec.name,
                 str(spec.base_path),
                 validate,
                 str((out_dir / traj).resolve()) if traj else None,

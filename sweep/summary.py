@@ -9,13 +9,13 @@ from typing import Any
 
 from .labels import fmt_value, unit_of
 from .progress import format_duration
-from .row import STATUSES
+from .row import GOOD_VERDICTS, STATUSES
 from .run import SweepOutcome
 
 __all__ = ["summary_lines"]
 
 #: Axes with more distinct values than this get no per-value list.
-MAX_VALUES = 12
+MAX_VALUES = 20
 
 
 def _values(row: dict[str, Any], keys: tuple[str, ...], skip: str = "") -> str:
@@ -65,10 +65,14 @@ def summary_lines(outcome: SweepOutcome) -> list[str]:
             lines.append(
                 f"  {status} ({len(failed)}), e.g. {_values(example, keys)}: {example['message']}"
             )
-    verdicts = [r["validation"] for r in rows if r["validation"] is not None]
-    if verdicts:
-        passed = sum(v == "passed" for v in verdicts)
-        lines.append(f"  validation in MuJoCo: {passed} of {len(verdicts)} passed")
+    validated = [r for r in rows if r["validation"] is not None]
+    if validated:
+        good = [r for r in validated if r["validation"] in GOOD_VERDICTS]
+        solved = [r for r in validated if r["status"] == "solved"]
+        note = ""
+        if solved and all(r["validation"] in GOOD_VERDICTS for r in solved):
+            note = " (every solved plan)"
+        lines.append(f"  validation in MuJoCo: {len(good)} of {len(validated)} passed{note}")
     best = _best(rows)
     if best is None:
         lines.append("  no point solved")
@@ -85,6 +89,7 @@ def summary_lines(outcome: SweepOutcome) -> list[str]:
                 continue
             lines.append(f"best at each {axis.name}:")
             seen: list[str] = []
+            width = max(len(x) for x in distinct)
             for v in axis.values:
                 label = fmt_value(v)
                 if label in seen:
@@ -93,11 +98,11 @@ def summary_lines(outcome: SweepOutcome) -> list[str]:
                 group = [r for r in rows if fmt_value(r[axis.name]) == label]
                 b = _best(group)
                 if b is None:
-                    lines.append(f"  {label:>8}  no point solved")
+                    lines.append(f"  {label:>{width}}  no point solved")
                     continue
-                rest = _values(b, keys, skip=axis.name)
+                rest = _values(b, tuple(a.name for a in spec.axes), skip=axis.name)
                 lines.append(
-                    f"  {label:>8}  J = {b['objective']:<10.5g} {b['unit']}"
+                    f"  {label:>{width}}  J = {b['objective']:<10.5g} {b['unit']}"
                     + (f"  at {rest}" if rest else "")
                 )
     lines.append(f"table: {outcome.results_path}")

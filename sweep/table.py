@@ -107,7 +107,11 @@ class ResultStore:
             lock.close()
             raise SweepError(f"{self.out}: another sweep is writing into this folder") from None
         self._lock = lock
-        hashes = self.done()
+        try:
+            hashes = self.done()
+        except BaseException:
+            self.release()
+            raise
         folder = self.out / _JOURNALS
         folder.mkdir(parents=True, exist_ok=True)
         self._journal = folder / f"run-{time.time_ns()}-{os.getpid()}.arrows"

@@ -11,6 +11,7 @@ import time
 import planner
 
 #: Durations [s] that trigger each behaviour.
+BLOCK_AT = 6.0
 KILL_AT = 7.0
 HANG_AT = 8.0
 RAISE_AT = 9.0
@@ -46,7 +47,10 @@ def slow_plan(scenario: planner.Scenario) -> planner.PlanResult:
 
 
 def plan_with_faults(scenario: planner.Scenario) -> planner.PlanResult:
-    """Kill the worker at KILL_AT, hang at HANG_AT, raise at RAISE_AT, else plan."""
+    """Kill the worker at KILL_AT, hang at HANG_AT (or, deaf to the timeout, at BLOCK_AT),
+    raise at RAISE_AT, else plan."""
+    if scenario.duration == BLOCK_AT:
+        return plan_or_block(scenario)
     if scenario.duration == RAISE_AT:
         return plan_or_raise(scenario)
     if scenario.duration == HANG_AT:
@@ -55,8 +59,8 @@ def plan_with_faults(scenario: planner.Scenario) -> planner.PlanResult:
 
 
 def plan_or_block(scenario: planner.Scenario) -> planner.PlanResult:
-    """At HANG_AT, hang where the timer's signal has no effect (as a hang inside C code)."""
-    if scenario.duration == HANG_AT:
+    """At BLOCK_AT, hang where the timer's signal has no effect (as a hang inside C code)."""
+    if scenario.duration == BLOCK_AT:
         signal.signal(signal.SIGALRM, signal.SIG_IGN)
         while True:
             time.sleep(1.0)

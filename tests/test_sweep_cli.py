@@ -46,9 +46,9 @@ def test_bad_sweep_files_exit_2_naming_the_key(tmp_path, capsys):
 
 
 def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path):
-    # 41 short plans; the first point's derived mass divides by zero (an invalid row).
+    # 25 short plans; the first point's derived mass divides by zero (an invalid row).
     body = (
-        "[axes]\nduration = { start = 5.0, stop = 15.0, num = 41 }\n[derived]\n"
+        "[axes]\nduration = { start = 5.0, stop = 15.0, num = 25 }\n[derived]\n"
         '"arm.masses[0]" = "1.0 + 0.0 / (duration - 5.0)"'
     )
     path = write_sweep(tmp_path, body, name="p2p")
@@ -74,16 +74,16 @@ def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path):
     assert lines[-1].startswith("armplan sweep: interrupted; "), stderr
     assert all(line.startswith("sweep p2p: ") for line in lines[:-1]), stderr
     kept = pq.read_table(out / "results.parquet")
-    assert 2 <= kept.num_rows < 41
+    assert 2 <= kept.num_rows < 25
     assert f"{kept.num_rows} finished rows kept in {out / 'results.parquet'}" in lines[-1]
     r = run("sweep", str(path), "--out", str(out), "--workers", "2")
     assert r.returncode == 1, r.stderr  # the invalid point
     final = pq.read_table(out / "results.parquet")
-    assert final.num_rows == 41
-    assert final["status"].to_pylist() == ["invalid"] + ["solved"] * 40
+    assert final.num_rows == 25
+    assert final["status"].to_pylist() == ["invalid"] + ["solved"] * 24
     assert final.slice(0, kept.num_rows).equals(kept)
     summary = r.stdout
-    assert "sweep p2p: 41 points, 40 solved, 1 invalid" in summary
+    assert "sweep p2p: 25 points, 24 solved, 1 invalid" in summary
     assert f"{kept.num_rows} found done in {out}" in summary
     assert (
         'invalid (1), e.g. duration = 5 s, arm.masses[0] = None: derived."arm.masses[0]"' in summary

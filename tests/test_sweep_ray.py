@@ -12,6 +12,7 @@ import sweep_hooks
 from sweep_cases import FAST, FAULT_ROWS, FAULTS, write_sweep
 
 import sweep
+from sweep.executors.ray_cluster import RayCluster
 
 ray = pytest.importorskip("ray")
 
@@ -51,14 +52,9 @@ def test_ray_and_local_tables_are_equal(ray_instance, tmp_path):
 def test_faults_on_ray_become_rows(ray_instance, tmp_path):
     path = write_sweep(tmp_path, FAULTS)
     t0 = time.perf_counter()
-    outcome = sweep.run(
-        path,
-        out=tmp_path / "out",
-        executor="ray",
-        timeout=2.0,
-        plan=sweep_hooks.plan_with_faults,
-        plots=False,
-    )
+    # A short grace (default 30 s) for the point that ignores its timeout.
+    with RayCluster(timeout=2.0, plan=sweep_hooks.plan_with_faults, grace=3.0) as cluster:
+        outcome = sweep.run(path, out=tmp_path / "out", executor=cluster, plots=False)
     assert time.perf_counter() - t0 < 40
     rows = {r["duration"]: r for r in outcome.table.to_pylist()}
     for duration, (status, message) in FAULT_ROWS.items():

@@ -120,28 +120,10 @@ def test_faults_become_rows_and_the_sweep_goes_on(tmp_path):
         assert rows[duration]["status"] == status, (duration, rows[duration]["message"])
         assert rows[duration]["message"].startswith(message), rows[duration]["message"]
     assert "SIGKILL" in rows[7.0]["message"]
-    assert rows[8.0]["message"] == "stopped after 2 s (the timeout)"
+    assert rows[8.0]["message"] == "stopped after 2 s (the timeout)"  # by the worker itself
     assert rows[5.0]["objective"] > 0 and rows[11.0]["objective"] is None
     assert not outcome.ok
     assert elapsed < 30  # the hung point is stopped, not waited for
-
-
-def test_a_worker_that_ignores_its_timeout_is_killed(tmp_path):
-    path = write_sweep(tmp_path, "[axes]\nduration = [5.0, 8.0]")
-    outcome = sweep.run(
-        path,
-        out=tmp_path / "out",
-        workers=1,
-        timeout=1.0,
-        plan=sweep_hooks.plan_or_block,
-        plots=False,
-    )
-    rows = {r["duration"]: r for r in outcome.table.to_pylist()}
-    assert rows[8.0]["status"] == "timeout"
-    assert rows[8.0]["message"] == (
-        "stopped after 1 s (the timeout); its worker did not respond and was killed"
-    )
-    assert rows[5.0]["status"] == "solved"
 
 
 def test_bad_options_are_refused_before_any_work(tmp_path):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import itertools
 import multiprocessing as mp
 import os
+import pickle
 import signal
 import time
 from collections.abc import Iterable, Iterator
@@ -22,6 +23,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+from ..errors import SweepError
 from ..row import failure_row
 from ..worker import PlanFunction, PointTask, limit_blas, run_points, timeout_message
 from .base import Finished
@@ -118,11 +120,24 @@ class LocalPool:
         if self.workers < 1:
             raise ValueError("workers must be >= 1")
         self.timeout = timeout
+        if plan is not None:
+            try:
+                pickle.dumps(plan)
+            except (pickle.PicklingError, AttributeError, TypeError) as exc:
+                raise SweepError(
+                    f"plan: {plan!r} cannot be sent to worker processes ({exc}); give a "
+                    "module-level function"
+                ) from None
         self.plan = plan
         self._ctx = mp.get_context("spawn")
         self._pool: list[_Worker] = []
         self._entered = False
         self._exhausted = False
+
+    @property
+    def pids(self) -> list[int]:
+        """The process ids of the running workers."""
+        return [w.process.pid for w in self._pool]
 
     def _start(self) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
