@@ -39,16 +39,18 @@ def _seconds(text: str) -> float:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     """Add the ``sweep`` command's arguments to ``parser``."""
-    parser.add_argument("sweep", type=Path, help="the sweep .toml file")
+    parser.add_argument("sweep", type=Path, metavar="SWEEP.toml", help="the sweep file")
     parser.add_argument(
         "--out",
         type=Path,
+        metavar="DIR",
         help="folder for results.parquet, the plots and trajectories (default: out/NAME; "
         "created if missing); a folder holding this sweep's results is resumed",
     )
     parser.add_argument(
         "--workers",
         type=_positive_int,
+        metavar="N",
         help="local worker processes, or CPUs of the local Ray instance (default: the CPU count)",
     )
     parser.add_argument(
@@ -58,7 +60,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="ADDRESS",
         help="run on Ray: alone, a local instance bound to 127.0.0.1; with ADDRESS, join "
-        "that cluster (e.g. auto or ray://head:10001)",
+        "that cluster (e.g. auto or ray://head:10001); give it after the sweep file, or "
+        "as --ray=ADDRESS",
     )
     parser.add_argument(
         "--timeout",

@@ -18,6 +18,7 @@ backend is left alone).
 from __future__ import annotations
 
 import itertools
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -200,7 +201,7 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
                     ax.text(
                         j,
                         i,
-                        f"{grid[i, j]:.3g}",
+                        _cell_text(grid[i, j]),
                         ha="center",
                         va="center",
                         fontsize=7 if grid.size <= 64 else 5.5,
@@ -252,10 +253,15 @@ def _heatmap(d: _Data, a: str, b: str, out: Path) -> Path:
 
 
 def _derived_note(fig: Figure, spec: SweepSpec) -> None:
+    """The derived keys' expressions under the figure, wrapped to its width."""
     if spec.derived:
-        text = "; ".join(f"{x.name} = {x.expression.text}" for x in spec.derived)
-        fig.get_layout_engine().set(h_pad=0.08)
-        fig.supxlabel(f"derived: {text}", fontsize=7, color="0.35")
+        text = "derived: " + "; ".join(f"{x.name} = {x.expression.text}" for x in spec.derived)
+        width = int(fig.get_figwidth() * 17)
+        fig.supxlabel(textwrap.fill(text, width), fontsize=7, color="0.35")
+
+
+def _cell_text(v: float) -> str:
+    return f"{v:.0f}" if 100 <= abs(v) < 1e5 else f"{v:.3g}"
 
 
 def _box(j: float, i: float) -> Any:

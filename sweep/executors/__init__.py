@@ -12,5 +12,6 @@ becomes a ``timeout`` or ``error`` row; the sweep goes on.
 
 from .base import Executor, Finished
 from .local import LocalPool, default_workers
+from .ray_cluster import RayCluster, start_local_ray  # imports Ray only when used
 
-__all__ = ["Executor", "Finished", "LocalPool", "default_workers"]
+__all__ = ["Executor", "Finished", "LocalPool", "RayCluster", "default_workers", "start_local_ray"]
