@@ -7,7 +7,8 @@ up to its last whole row. At the end of a run (and on Ctrl-C) the journals and a
 ``results.parquet`` are merged into a new ``results.parquet`` (written atomically), rows in
 the sweep's point order, one per ``scenario_hash``, and the journals are removed. A later
 run into the same folder reads the table and any journals left by a crash, and skips the
-points they hold.
+points they hold, except those that ended in ``error`` or ``timeout``: those are planned
+again (with a longer ``--timeout``, say) and their new rows replace the old.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ from .files import atomic_path
 __all__ = ["RESULTS_NAME", "ResultStore"]
 
 RESULTS_NAME = "results.parquet"
+#: Statuses of rows that say how a run went rather than what the scenario gives: a later
+#: run into the same folder plans these points again.
+RETRIED = ("error", "timeout")
 _JOURNALS = ".journal"
 
 
@@ -78,9 +82,22 @@ class ResultStore:
         return sorted((self.out / _JOURNALS).glob("run-*.arrows"))
 
     def done(self) -> set[str]:
-        """The hashes of every row already on disk (table and journals); checks that the
-        folder holds this sweep's columns."""
+        """The hashes of the rows already on disk (table and journals) whose outcome is
+        the scenario's own (every status but ``error`` and ``timeout``, which a rerun
+        tries again); checks that the folder holds this sweep's columns."""
         hashes: set[str] = set()
+
+        def add(batch: pa.RecordBatch | pa.Table) -> None:
+            for h, s in zip(
+                batch.column("scenario_hash").to_pylist(),
+                batch.column("status").to_pylist(),
+                strict=True,
+            ):
+                if s in RETRIED:
+                    hashes.discard(h)
+                else:
+                    hashes.add(h)
+
         if self.results_path.exists():
             try:
                 found = pq.read_schema(self.results_path)
@@ -88,12 +105,11 @@ class ResultStore:
                 where = self.results_path
                 raise SweepError(f"{where}: not a readable Parquet file: {exc}") from None
             self._check_schema(found, self.results_path)
-            col = pq.read_table(self.results_path, columns=["scenario_hash"]).column(0)
-            hashes.update(col.to_pylist())
+            add(pq.read_table(self.results_path, columns=["scenario_hash", "status"]))
         for j in self._journals():
             for b in _read_journal(j):
                 self._check_schema(b.schema, j)
-                hashes.update(b.column("scenario_hash").to_pylist())
+                add(b)
         return hashes
 
     def open(self) -> set[str]:
@@ -146,7 +162,8 @@ class ResultStore:
 
     def merge(self, order: Mapping[str, int]) -> pa.Table:
         """Merge the table and every journal into ``results.parquet`` and return it: one
-        row per hash (the first written wins), sorted by ``order`` (hash -> point index;
+        row per hash (the last written wins: a rerun's row replaces an ``error`` or
+        ``timeout`` row), sorted by ``order`` (hash -> point index;
         rows of hashes not in it come last, by hash)."""
         self.close()
         journals = self._journals()
@@ -159,12 +176,10 @@ class ResultStore:
                 parts.append(pa.Table.from_batches(batches, self.schema))
         table = pa.concat_tables(parts) if parts else self.schema.empty_table()
         hashes = table.column("scenario_hash").to_pylist()
-        first: dict[str, int] = {}
-        for i, h in enumerate(hashes):
-            first.setdefault(h, i)
+        last = {h: i for i, h in enumerate(hashes)}
         unknown = len(order)
-        keys = sorted(first, key=lambda h: (order.get(h, unknown), h))
-        table = table.take(pa.array([first[h] for h in keys], type=pa.int64()))
+        keys = sorted(last, key=lambda h: (order.get(h, unknown), h))
+        table = table.take(pa.array([last[h] for h in keys], type=pa.int64()))
         with atomic_path(self.results_path) as tmp:
             pq.write_table(table, tmp)
         for j in journals:

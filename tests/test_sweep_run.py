@@ -124,6 +124,21 @@ def test_faults_become_rows_and_the_sweep_goes_on(tmp_path):
     assert rows[5.0]["objective"] > 0 and rows[11.0]["objective"] is None
     assert not outcome.ok
     assert elapsed < 30  # the hung point is stopped, not waited for
+    # A rerun plans the error and timeout points again (here with the plain planner) and
+    # keeps the rest.
+    again = sweep.run(path, out=tmp_path / "out", workers=2, plots=False)
+    assert (again.ran, again.skipped) == (4, 3)
+    status = {r["duration"]: r["status"] for r in again.table.to_pylist()}
+    assert status == {
+        5.0: "solved",
+        6.0: "solved",
+        7.0: "solved",
+        8.0: "solved",
+        9.0: "solved",
+        10.0: "invalid",
+        11.0: "invalid",
+    }
+    assert again.table.num_rows == 7
 
 
 def test_bad_options_are_refused_before_any_work(tmp_path):
