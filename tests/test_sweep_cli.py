@@ -45,7 +45,7 @@ def test_bad_sweep_files_exit_2_naming_the_key(tmp_path, capsys):
     assert r.returncode == 2 and "--workers: expected an integer >= 1, got 0" in r.stderr
 
 
-def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path):
+def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path, capsys):
     # 25 short plans; the first point's derived mass divides by zero (an invalid row).
     body = (
         "[axes]\nduration = { start = 5.0, stop = 15.0, num = 25 }\n[derived]\n"
@@ -76,13 +76,13 @@ def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path):
     kept = pq.read_table(out / "results.parquet")
     assert 2 <= kept.num_rows < 25
     assert f"{kept.num_rows} finished rows kept in {out / 'results.parquet'}" in lines[-1]
-    r = run("sweep", str(path), "--out", str(out), "--workers", "2")
-    assert r.returncode == 1, r.stderr  # the invalid point
+    # The rerun in this process (the same command, without a second interpreter's start-up).
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "2"]) == 1  # invalid point
+    summary = capsys.readouterr().out
     final = pq.read_table(out / "results.parquet")
     assert final.num_rows == 25
     assert final["status"].to_pylist() == ["invalid"] + ["solved"] * 24
     assert final.slice(0, kept.num_rows).equals(kept)
-    summary = r.stdout
     assert "sweep p2p: 25 points, 24 solved, 1 invalid" in summary
     assert f"{kept.num_rows} found done in {out}" in summary
     assert (
