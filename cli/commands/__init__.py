@@ -4,9 +4,16 @@
 
 from __future__ import annotations
 
-from . import demo, model, plan, run, validate
+from . import demo, model, plan, run, sweep, validate
 
 __all__ = ["COMMANDS"]
 
 #: The commands in the order ``--help`` lists them.
-COMMANDS = {"plan": plan, "validate": validate, "run": run, "demo": demo, "model": model}
+COMMANDS = {
+    "plan": plan,
+    "validate": validate,
+    "run": run,
+    "demo": demo,
+    "model": model,
+    "sweep": sweep,
+}
