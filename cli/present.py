@@ -102,6 +102,8 @@ def run_rows(run: RunResult) -> Rows:
             ("MuJoCo contacts", f"{int(c.measured)}" + (f" ({c.where})" if c.where else ""))
         )
     rows.append(("validation", _validation(rep)))
+    if run.rendering is not None:
+        rows.append(("MuJoCo's view", run.rendering.describe()))
     rows.append(("verdict", run.verdict))
     rows.append(("files", f"{run.trajectory_path}, {run.report_path}, {run.recording_path}"))
     return rows

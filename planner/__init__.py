@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     from .solve.guesses import initial_guesses
     from .solve.plan import plan
     from .solve.result import PlanResult, StartReport
-    from .spec.loader import load_scenario, parse_scenario
+    from .spec.loader import ArmReader, load_scenario, parse_scenario
     from .spec.options import PlannerOptions
     from .spec.scenario import Scenario
     from .spec.task import PathTask, PointToPointTask
@@ -56,6 +56,7 @@ if TYPE_CHECKING:
 _LAZY = {
     "ArcPath": ".world.paths",
     "ArmError": ".errors",
+    "ArmReader": ".spec.loader",
     "ArmplanError": ".errors",
     "Check": ".check",
     "DynamicsDerivatives": ".model.dynamics",
@@ -105,6 +106,7 @@ _LAZY = {
 __all__ = [
     "ArcPath",
     "ArmError",
+    "ArmReader",
     "ArmplanError",
     "Check",
     "DynamicsDerivatives",

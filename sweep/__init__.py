@@ -3,7 +3,8 @@ process pool or a Ray cluster, into one Parquet table with plots.
 
 One call for notebooks: ``table = sweep.run_sweep("sweeps/paper_link_split.toml")``. The
 sweep layer sits above the planner and validation: it only calls
-:func:`planner.parse_scenario`, :func:`planner.plan` and :func:`validate.validate`.
+:func:`validate.parse_scenario` (the planner's loader, reading MJCF arms too), :func:`planner.plan`
+and :func:`validate.validate`.
 """
 
 from .errors import SweepError

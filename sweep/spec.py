@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 
 import planner
+import validate
 
 from .errors import SweepError
 from .expr import Expression, evaluation_order, parse_expression
@@ -302,7 +303,7 @@ def _base(data: dict[str, Any], file: Path | None) -> tuple[Path, str, dict[str,
     except (OSError, UnicodeDecodeError) as exc:
         raise SweepError(f"base: {base_path}: cannot read: {exc}") from None
     try:
-        planner.parse_scenario(text, name=base_path.stem, source_path=str(base_path))
+        validate.parse_scenario(text, name=base_path.stem, source_path=str(base_path))
     except planner.ArmplanError as exc:
         raise SweepError(f"base: {base_path}: {exc}") from None
     return base_path, text, tomllib.loads(text)
@@ -350,7 +351,7 @@ def _probe(spec: SweepSpec) -> None:
         except SweepError as exc:
             raise SweepError(f"{where}: {exc}") from None
     try:
-        planner.parse_scenario(dumps(data), name=spec.name)
+        validate.parse_scenario(dumps(data), name=spec.name, source_path=str(spec.base_path))
     except planner.ArmplanError as exc:
         message = str(exc)
         if message.startswith("unknown key"):

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import planner
+import validate
 
 from .row import failure_row, plan_row
 
@@ -120,7 +121,7 @@ def run_point(task: PointTask, plan: PlanFunction | None = None) -> dict[str, An
     own problems: they become its ``status`` and ``message``."""
     limit_blas()
     try:
-        scenario = planner.parse_scenario(task.text, name=task.name, source_path=task.source)
+        scenario = validate.parse_scenario(task.text, name=task.name, source_path=task.source)
     except planner.ArmplanError as exc:
         return failure_row("invalid", str(exc))
     try:
@@ -132,8 +133,6 @@ def run_point(task: PointTask, plan: PlanFunction | None = None) -> dict[str, An
     row = plan_row(result, scenario)
     if task.validate:
         try:
-            import validate
-
             row["validation"] = _verdict(scenario, validate.validate(scenario, result.trajectory))
         except Exception as exc:
             row["validation"] = "error: " + _error(exc)

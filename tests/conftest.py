@@ -1,8 +1,11 @@
-"""pytest configuration: the hypothesis profile every test uses."""
+"""pytest configuration: the hypothesis profile every test uses, and MuJoCo's OpenGL
+backend chosen (validate.offscreen) before any test module imports mujoco."""
 
 from __future__ import annotations
 
 from hypothesis import HealthCheck, settings
+
+import validate.offscreen  # noqa: F401
 
 settings.register_profile(
     "armplan",

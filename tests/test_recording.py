@@ -95,6 +95,10 @@ def check_recording(name, rrd, npz):
     assert len(column(table, "/plots/power/total", "Scalars:scalars")) == N
     summary = column(table, "/summary", "TextDocument:text")
     assert summary and name in summary[0][0]
+    # MuJoCo's view: JPEG frames at 30 per second of motion (tests/test_render.py reads them).
+    frames = column(table, "/mujoco/view", "EncodedImage:blob")
+    assert len(frames) == min(round(30 * traj.duration) + 1, 301)
+    assert f"MuJoCo's view: {len(frames)} frames" in summary[0][0]
     for entity in ("/world/tip/planned", "/world/tip/simulated"):
         assert column(table, entity, "LineStrips2D:strips")
     if "obstacles" in name or "avoidance" in name:

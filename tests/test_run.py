@@ -11,7 +11,7 @@ import sys
 import pytest
 from support import ROOT
 
-from planner import load_scenario
+from validate import load_scenario
 from validate.run import expected_collision, run_scenario
 
 ALL = sorted(p.stem for p in (ROOT / "scenarios").glob("*.toml"))

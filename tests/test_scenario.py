@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from support import ROOT, toml_dumps
 
+import validate
 from planner import (
     ArcPath,
     LinePath,
@@ -229,7 +230,8 @@ def test_committed_scenarios_load():
     files = sorted((ROOT / "scenarios").glob("*.toml"))
     assert {"paper_point_to_point", "paper_continuous_path"} <= {f.stem for f in files}
     for f in files:
-        s = load_scenario(f)
+        # Files whose arm is an MJCF file need validate's reader (the planner reads none).
+        s = (validate.load_scenario if "mjcf =" in f.read_text() else load_scenario)(f)
         assert s.name == f.stem
         assert tomllib.loads(s.source)
 

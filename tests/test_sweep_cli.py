@@ -12,6 +12,7 @@ import time
 
 import pyarrow.parquet as pq
 from sweep_cases import SHELF, write_sweep
+
 from cli import main
 
 ARMPLAN = [sys.executable, "-m", "cli"]

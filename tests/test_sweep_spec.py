@@ -13,6 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from support import ROOT
 
+import validate
 from planner import ArmplanError, parse_scenario
 from sweep import SweepError, generate_points, load_sweep, parse_sweep
 from sweep.keys import get_value, parse_key, set_value
@@ -145,7 +146,8 @@ def test_every_scenario_file_round_trips():
     for f in sorted((ROOT / "scenarios").glob("*.toml")):
         data = tomllib.loads(f.read_text())
         assert tomllib.loads(dumps(data)) == data, f.name
-        assert parse_scenario(dumps(data)).duration == data["duration"]
+        scenario = validate.parse_scenario(dumps(data), source_path=str(f))
+        assert scenario.duration == data["duration"]
 
 
 def test_grid_zip_and_random_points():

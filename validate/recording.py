@@ -12,6 +12,9 @@ Entities (timeline ``time``, seconds):
 * ``plots/q/joint<i>``, ``plots/qd/...``, ``plots/qdd/...`` [rad, rad/s, rad/s^2];
   ``plots/tau/joint<i>/planned`` and ``.../mujoco`` [N m]; ``plots/power/joint<i>`` and
   ``plots/power/total`` [W]; ``plots/clearance/link<i>`` [m] (with obstacles);
+* ``mujoco/view`` -- MuJoCo's own picture of the forward simulation, JPEG frames from
+  :func:`validate.render.render_replay` (30 per second of motion), unless rendering is off
+  or no OpenGL context could be made (the summary then says why);
 * ``summary`` -- the validation report as a Markdown document.
 """
 
@@ -27,6 +30,7 @@ import rerun.blueprint as rrb
 from planner import Check, PlanarArm, joint_positions
 from planner.fileio import atomic_path
 
+from .render import Rendering, render_replay
 from .report import PLANNER_RECHECK, ValidationReport
 
 __all__ = ["blueprint", "record", "summary_markdown"]
@@ -56,9 +60,10 @@ def _range(*arrays: np.ndarray) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
-def blueprint(report: ValidationReport) -> rrb.Blueprint:
-    """The layout: the arm's plane with the report under it on the left, the plots in a grid
-    on the right, each framed to its data over the whole motion."""
+def blueprint(report: ValidationReport, rendering: Rendering | None = None) -> rrb.Blueprint:
+    """The layout: the arm's plane (and MuJoCo's view of it beside it, when ``rendering``
+    has frames) with the report under it on the left, the plots in a grid on the right,
+    each framed to its data over the whole motion."""
     sc, tr = report.scenario, report.trajectory
     T = tr.duration
     whole = rrb.TimeRange(
@@ -104,28 +109,34 @@ def blueprint(report: ValidationReport) -> rrb.Blueprint:
     bounds = rrb.VisualBounds2D(
         x_range=(c[0] - half, c[0] + half), y_range=(-(c[1] + half), -(c[1] - half))
     )
+    plane: rrb.Container | rrb.View = rrb.Spatial2DView(
+        origin="/",
+        contents=["/world/**"],
+        name="arm (x right, y up) [m]",
+        visual_bounds=bounds,
+    )
+    shares = [2, 3]
+    if rendering is not None and rendering.frames:
+        view = rrb.Spatial2DView(origin="/mujoco", name="MuJoCo's view: forward simulation")
+        plane, shares = rrb.Horizontal(plane, view), [4, 3]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.Spatial2DView(
-                    origin="/",
-                    contents=["/world/**"],
-                    name="arm (x right, y up) [m]",
-                    visual_bounds=bounds,
-                ),
+                plane,
                 rrb.TextDocumentView(origin="/summary", name="validation"),
                 row_shares=[3, 2],
             ),
             rrb.Grid(*plots, grid_columns=2),
-            column_shares=[2, 3],
+            column_shares=shares,
         ),
         rrb.TimePanel(state="collapsed"),
         collapse_panels=True,
     )
 
 
-def summary_markdown(report: ValidationReport) -> str:
-    """The report as Markdown: the verdict, the plan, and one line per check."""
+def summary_markdown(report: ValidationReport, rendering: Rendering | None = None) -> str:
+    """The report as Markdown: the verdict, the plan, one line per check, and what MuJoCo's
+    view holds (or why it was skipped)."""
     sc, tr = report.scenario, report.trajectory
     lines = [
         f"# {sc.name}: {report.outcome().verdict}",
@@ -149,6 +160,8 @@ def summary_markdown(report: ValidationReport) -> str:
         f"Work: plan {e['plan_work']:.6g} J, simulation {e['sim_work']:.6g} J "
         f"(absolute {e['plan_abs_work']:.6g} J).",
     ]
+    if rendering is not None:
+        lines += ["", f"MuJoCo's view: {rendering.describe()}."]
     return "\n".join(lines)
 
 
@@ -158,19 +171,29 @@ def _check_line(c: Check) -> str:
 
 
 def record(
-    report: ValidationReport, path: str | os.PathLike[str], recording_id: str | None = None
+    report: ValidationReport,
+    path: str | os.PathLike[str],
+    recording_id: str | None = None,
+    *,
+    render: bool = True,
+    rendering: Rendering | None = None,
 ) -> Path:
-    """Write the recording of ``report`` to ``path`` (.rrd), atomically; its recording id is
-    ``recording_id`` (default ``armplan-<file stem>``)."""
+    """Write the recording of ``report`` to ``path`` (.rrd), atomically, with MuJoCo's view
+    of it: ``rendering`` if given, else :func:`validate.render.render_replay` unless
+    ``render`` is false (then the recording has no view and its summary says so). Its
+    recording id is ``recording_id`` (default ``armplan-<file stem>``)."""
     sc = report.scenario
     out = Path(path)
+    if rendering is None:
+        rendering = render_replay(report) if render else Rendering.skip("rendering turned off")
     with atomic_path(out, suffix=".rrd") as tmp:
         rid = recording_id or f"armplan-{sc.file_stem}"
         rec = rr.RecordingStream("armplan", recording_id=rid)
-        rec.save(tmp, default_blueprint=blueprint(report))
-        _log_static(rec, report)
+        rec.save(tmp, default_blueprint=blueprint(report, rendering))
+        _log_static(rec, report, rendering)
         _log_motion(rec, report)
         _log_plots(rec, report)
+        _log_view(rec, rendering)
         rec.flush()
         rec.disconnect()
     return out
@@ -186,7 +209,9 @@ def _closed(v: np.ndarray) -> np.ndarray:
     return np.vstack([v, v[:1]])
 
 
-def _log_static(rec: rr.RecordingStream, report: ValidationReport) -> None:
+def _log_static(
+    rec: rr.RecordingStream, report: ValidationReport, rendering: Rendering | None = None
+) -> None:
     sc, tr, sim = report.scenario, report.trajectory, report.simulation
     r = _marker_radius(sc.arm)
     # Flip y so the plane reads with y up in the 2-D view.
@@ -243,7 +268,7 @@ def _log_static(rec: rr.RecordingStream, report: ValidationReport) -> None:
     )
     rec.log(
         "summary",
-        rr.TextDocument(summary_markdown(report), media_type=rr.MediaType.MARKDOWN),
+        rr.TextDocument(summary_markdown(report, rendering), media_type=rr.MediaType.MARKDOWN),
         static=True,
     )
 
@@ -288,6 +313,19 @@ def _log_motion(rec: rr.RecordingStream, report: ValidationReport) -> None:
                     draw_order=12.0,
                 ),
             )
+
+
+def _log_view(rec: rr.RecordingStream, rendering: Rendering) -> None:
+    """MuJoCo's frames, one JPEG per frame time, on the ``time`` timeline."""
+    if not rendering.frames:
+        return
+    rec.send_columns(
+        "mujoco/view",
+        indexes=[rr.TimeColumn("time", duration=rendering.times)],
+        columns=rr.EncodedImage.columns(
+            blob=list(rendering.frames), media_type=["image/jpeg"] * len(rendering.frames)
+        ),
+    )
 
 
 def _series(

@@ -38,7 +38,6 @@ from planner import (
     Trajectory,
     inverse_dynamics,
     kinetic_energy,
-    parse_scenario,
     potential_energy,
 )
 from planner.errors import ScenarioError
@@ -49,6 +48,7 @@ from . import mujoco_log
 from .contacts import contact_scan, geom_distances
 from .forward import Simulation, simulate
 from .inverse import MujocoInverse
+from .loading import parse_scenario
 from .report import DEFAULT_TOLERANCES, PLANNER_RECHECK, ValidationReport
 from .scene import Scene
 
@@ -125,7 +125,7 @@ def _where(t: Array, diff: Array, unit: str | None = None) -> str:
 def _scenario_differences(given: Scenario, text: str) -> list[str]:
     """The sections in which the scenario embedded in a file differs from ``given``."""
     try:
-        planned = parse_scenario(text, name=given.name)
+        planned = parse_scenario(text, name=given.name, source_path=given.path)
     except ScenarioError as exc:
         return [f"unreadable ({exc})"]
     diffs = []

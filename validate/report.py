@@ -180,11 +180,17 @@ def _finite(x: Any) -> Any:
 
 
 def write_report(
-    report: ValidationReport, path: str | Path, planner_summary: dict[str, Any] | None = None
+    report: ValidationReport,
+    path: str | Path,
+    planner_summary: dict[str, Any] | None = None,
+    rendering: Any | None = None,
 ) -> None:
     """Write the report as JSON, atomically (``planner_summary`` is merged into its
-    ``planner`` section)."""
+    ``planner`` section; what MuJoCo's view of the recording holds, or why it was skipped,
+    goes under ``rendering`` when given, a :class:`validate.render.Rendering`)."""
     data = report.as_dict()
     if planner_summary:
         data["planner"].update(planner_summary)
+    if rendering is not None:
+        data["rendering"] = rendering.as_dict()
     atomic_write_text(path, json.dumps(_finite(data), indent=2, allow_nan=False) + "\n")

@@ -18,6 +18,7 @@ from planner import PlanResult, Scenario, plan
 from planner.fileio import atomic_paths
 
 from .recording import record
+from .render import Rendering, render_replay
 from .replay import validate
 from .report import ValidationReport, write_report
 
@@ -39,6 +40,7 @@ class RunResult:
     trajectory_path: Path
     report_path: Path
     recording_path: Path
+    rendering: Rendering | None = None
 
     @property
     def verdict(self) -> str:
@@ -65,23 +67,30 @@ def run_scenario(
     out_dir: str | Path,
     progress: Callable[[str], None] | None = None,
     recording_path: str | Path | None = None,
+    render: bool = True,
 ) -> RunResult:
     """Plan ``scenario``, validate the plan in MuJoCo and record it; writes the files of
-    :func:`run_paths` as one set."""
+    :func:`run_paths` as one set, the recording with MuJoCo's view of the forward simulation
+    unless ``render`` is false or no OpenGL context can be made (:mod:`validate.render`; the
+    report says which)."""
     say = progress or (lambda _m: None)
     name = scenario.name
     say(f"{name}: planning")
     result = plan(scenario, progress=lambda m: say(f"{name}: {m}"))
     say(f"{name}: validating in MuJoCo")
     report = validate(scenario, result.trajectory, progress=lambda m: say(f"{name}: {m}"))
+    say(f"{name}: rendering MuJoCo's view")
+    rendering = render_replay(report) if render else Rendering.skip("rendering turned off")
     say(f"{name}: recording")
     paths = run_paths(scenario, out_dir, recording_path)
     with atomic_paths(paths, ["", "", ".rrd"]) as (npz, js, rrd):
         result.trajectory.save(npz)
         digest = hashlib.sha256(npz.read_bytes()).hexdigest()
-        write_report(report, js, {**_plan_summary(result), "trajectory_sha256": digest})
-        record(report, rrd, recording_id=f"armplan-{scenario.file_stem}-{digest[:16]}")
-    return RunResult(scenario, result, report, *paths)
+        summary = {**_plan_summary(result), "trajectory_sha256": digest}
+        write_report(report, js, summary, rendering)
+        rid = f"armplan-{scenario.file_stem}-{digest[:16]}"
+        record(report, rrd, recording_id=rid, rendering=rendering)
+    return RunResult(scenario, result, report, *paths, rendering)
 
 
 def _plan_summary(result: PlanResult) -> dict[str, Any]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..common import DEFAULT_OUT, UsageError, add_common
+from ..common import DEFAULT_OUT, UsageError, add_common, add_render, load
 
 #: The modules the command needs, imported before it runs (with interrupts held).
 MODULES = ("planner.spec.loader", "planner.solve.plan", "validate")
@@ -31,11 +31,12 @@ def configure(p: argparse.ArgumentParser) -> None:
         default=Path(DEFAULT_OUT),
         help=f"where to write their files (default: {DEFAULT_OUT}; missing folders are created)",
     )
+    add_render(p)
     add_common(p)
 
 
 def execute(args: argparse.Namespace) -> int:
-    from planner import ArmplanError, load_scenario
+    from planner import ArmplanError
     from validate import run_scenario
     from validate.run import run_paths
 
@@ -48,7 +49,7 @@ def execute(args: argparse.Namespace) -> int:
     cases = []
     for f in files:
         try:
-            scenario = load_scenario(f)
+            scenario = load(f)
         except ArmplanError as exc:
             cases.append((f, None, str(exc)))
             continue
@@ -57,14 +58,16 @@ def execute(args: argparse.Namespace) -> int:
         check_outputs([Output(p, k) for p, k in kinds], [f], args.force)
         cases.append((f, scenario, ""))
     progress = Progress(quiet=args.quiet)
-    rows, ok, invalid = [], True, False
+    rows, ok, invalid, skipped = [], True, False, set()
     for i, (f, scenario, error) in enumerate(cases):
         if scenario is None:
             rows.append((f.stem, *["-"] * 5, f"INVALID: {error}"))
             invalid = True
             continue
         step = lambda m, i=i: progress(f"[{i + 1}/{len(cases)}] {m}")  # noqa: E731
-        run = run_scenario(scenario, args.out, progress=step)
+        run = run_scenario(scenario, args.out, progress=step, render=args.render)
+        if run.rendering is not None and run.rendering.skipped:
+            skipped.add(run.rendering.skipped)
         rows.append(_row(run))
         ok &= run.ok
     progress.done()
@@ -72,6 +75,8 @@ def execute(args: argparse.Namespace) -> int:
     first = next((r[0] for r in rows if not r[-1].startswith("INVALID")), None)
     if first is not None:
         print(f"recordings in {args.out}/ (open one with: rerun {args.out}/{first}.rrd)")
+    for reason in sorted(skipped):
+        print(f"MuJoCo's view not recorded: {reason}")
     return 2 if invalid else (0 if ok else 1)
 
 

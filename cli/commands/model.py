@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..common import UsageError, add_common, count
+from ..common import UsageError, add_common, count, load
 
 #: The modules the command needs, imported before it runs (with interrupts held).
 MODULES = ("planner.spec.loader", "validate")
@@ -33,7 +33,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def execute(args: argparse.Namespace) -> int:
-    from planner import load_scenario, paper_arm
+    from planner import paper_arm
     from planner.fileio import atomic_write_text
     from validate import arm_mjcf, scene_mjcf
 
@@ -46,7 +46,7 @@ def execute(args: argparse.Namespace) -> int:
     if args.paper_arm:
         text = arm_mjcf(paper_arm(), model_name="arm3r", comment=PAPER_COMMENT)
     else:
-        scenario = load_scenario(args.scenario)
+        scenario = load(args.scenario)
         pieces = sum(len(o.pieces) for o in scenario.obstacles)
         text = scene_mjcf(
             scenario.arm,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..common import add_common
+from ..common import add_common, load
 
 #: The modules the command needs, imported before it runs (with interrupts held).
 MODULES = ("planner.spec.loader", "planner.solve.plan")
@@ -24,7 +24,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def execute(args: argparse.Namespace) -> int:
-    from planner import load_scenario, plan
+    from planner import plan
 
     from ..common import print_rows
     from ..outputs import Output, check_outputs
@@ -33,7 +33,7 @@ def execute(args: argparse.Namespace) -> int:
 
     if args.output is not None:
         check_outputs([Output(args.output, "trajectory")], [args.scenario], args.force)
-    scenario = load_scenario(args.scenario)
+    scenario = load(args.scenario)
     progress = Progress(quiet=args.quiet)
     result = plan(scenario, progress=progress)
     progress.done()

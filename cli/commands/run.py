@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..common import DEFAULT_OUT, add_common
+from ..common import DEFAULT_OUT, add_common, add_render, load
 
 #: The modules the command needs, imported before it runs (with interrupts held).
 MODULES = ("planner.spec.loader", "planner.solve.plan", "validate")
@@ -24,11 +24,11 @@ def configure(p: argparse.ArgumentParser) -> None:
         ),
     )
     p.add_argument("--rrd", type=Path, help="write the recording here instead")
+    add_render(p)
     add_common(p)
 
 
 def execute(args: argparse.Namespace) -> int:
-    from planner import load_scenario
     from validate import run_scenario
     from validate.run import run_paths
 
@@ -37,12 +37,14 @@ def execute(args: argparse.Namespace) -> int:
     from ..present import heading, run_rows
     from ..progress import Progress
 
-    scenario = load_scenario(args.scenario)
+    scenario = load(args.scenario)
     npz, js, rrd = run_paths(scenario, args.out, args.rrd)
     outputs = [Output(npz, "trajectory"), Output(js, "report"), Output(rrd, "recording")]
     check_outputs(outputs, [args.scenario], args.force)
     progress = Progress(quiet=args.quiet)
-    run = run_scenario(scenario, args.out, progress=progress, recording_path=args.rrd)
+    run = run_scenario(
+        scenario, args.out, progress=progress, recording_path=args.rrd, render=args.render
+    )
     progress.done()
     print(heading(scenario))
     print_rows(run_rows(run))

@@ -7,7 +7,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..common import UsageError, add_common
+from ..common import UsageError, add_common, add_render, load
 
 #: The modules the command needs, imported before it runs (with interrupts held).
 MODULES = ("planner.spec.loader", "planner.motion.trajectory_file", "validate")
@@ -30,6 +30,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="set a check's tolerance (repeatable), e.g. torque.dense=1e-8",
     )
+    add_render(p)
     add_common(p)
 
 
@@ -58,8 +59,8 @@ def tolerances(items: Sequence[str]) -> dict[str, float]:
 def execute(args: argparse.Namespace) -> int:
     import mujoco
 
-    from planner import load_scenario, load_trajectory
-    from validate import record, validate, write_report
+    from planner import load_trajectory
+    from validate import Rendering, record, render_replay, validate, write_report
 
     from ..common import print_rows
     from ..outputs import Output, check_outputs
@@ -70,17 +71,22 @@ def execute(args: argparse.Namespace) -> int:
     outputs = [Output(args.report, "report")] if args.report is not None else []
     outputs += [Output(args.rrd, "recording")] if args.rrd is not None else []
     check_outputs(outputs, [args.scenario, args.trajectory], args.force)
-    scenario = load_scenario(args.scenario)
+    scenario = load(args.scenario)
     trajectory = load_trajectory(args.trajectory)
     progress = Progress(quiet=args.quiet)
     report = validate(scenario, trajectory, limits, progress=progress)
     progress.done()
     print(f"{scenario.name}: {args.trajectory} checked in MuJoCo {mujoco.__version__}")
     print_rows(validation_rows(report))
+    rendering = None
+    if args.rrd is not None:
+        skip = Rendering.skip("rendering turned off")
+        rendering = render_replay(report) if args.render else skip
+        print(f"  MuJoCo's view  {rendering.describe()}")
     if args.report is not None:
-        write_report(report, args.report)
+        write_report(report, args.report, rendering=rendering)
         print(f"  wrote {args.report}")
     if args.rrd is not None:
-        record(report, args.rrd)
+        record(report, args.rrd, rendering=rendering)
         print(f"  wrote {args.rrd}")
     return 0 if report.outcome().ok else 1

@@ -5,13 +5,21 @@ inf, unknown names, a goal out of reach, a path leaving the workspace, a start o
 a start or goal in collision (:mod:`.admissible`). Each problem raises
 :class:`~planner.errors.ScenarioError` naming the key path and saying what is allowed, e.g.
 ``arm.masses[1] must be > 0, got -1.0``. The keys are documented in ``scenarios/README.md``.
+
+``[arm] mjcf = "FILE.xml"`` (with an optional ``body``) takes the arm's keys from an MJCF
+file through an ``arm_reader(path, body) -> dict`` the caller supplies (the planner reads
+no MuJoCo files; ``validate.load_scenario`` supplies one); ``path`` is relative to the
+scenario file, and keys given in ``[arm]`` and ``[arm.limits]`` override the file's.
 """
 
 from __future__ import annotations
 
+import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +41,10 @@ from .scenario import Scenario
 from .task import PathTask, PointToPointTask, Task
 from .toml_table import Table, points_value, shown
 
-__all__ = ["load_scenario", "parse_scenario"]
+__all__ = ["ArmReader", "load_scenario", "parse_scenario"]
+
+#: Reads an arm from an MJCF file: ``(path, body or None) -> [arm] keys``.
+ArmReader = Callable[[str, str | None], dict[str, Any]]
 
 _TOP = ("name", "duration", "arm", "task", "planner", "obstacles")
 _ARM = (
@@ -45,6 +56,8 @@ _ARM = (
     "gravity",
     "base",
     "limits",
+    "mjcf",
+    "body",
 )
 _LIMITS = ("q_min", "q_max", "qd_max", "qdd_max", "tau_max")
 _TASK = ("type", "q_start", "goal", "goal_angle", "q_goal", "path")
@@ -59,19 +72,25 @@ _PATH = {
 MAX_FILE = 8 * 2**20
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, arm_reader: ArmReader | None = None) -> Scenario:
     """Read and validate a scenario file (a regular file of UTF-8 TOML, at most 8 MiB);
-    errors are prefixed with the file's path."""
+    errors are prefixed with the file's path (``arm_reader`` as for :func:`parse_scenario`)."""
     p = Path(path)
     text = read_text(p, ScenarioError, "scenario file (.toml)", MAX_FILE)
     try:
-        return parse_scenario(text, name=p.stem, source_path=str(p))
+        return parse_scenario(text, name=p.stem, source_path=str(p), arm_reader=arm_reader)
     except ScenarioError as exc:
         raise ScenarioError(f"{p}: {exc}") from None
 
 
-def parse_scenario(text: str, name: str = "scenario", source_path: str = "") -> Scenario:
-    """A scenario from TOML text (``name`` is used when the text has no ``name`` key)."""
+def parse_scenario(
+    text: str,
+    name: str = "scenario",
+    source_path: str = "",
+    arm_reader: ArmReader | None = None,
+) -> Scenario:
+    """A scenario from TOML text (``name`` is used when the text has no ``name`` key;
+    ``arm_reader`` reads ``arm.mjcf``, relative to ``source_path``'s folder)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -80,7 +99,8 @@ def parse_scenario(text: str, name: str = "scenario", source_path: str = "") -> 
     scenario_name = top.string("name", name)
     duration = top.number("duration", required=True, check=lambda x: x > 0, allowed="> 0 [s]")
     try:
-        arm = _arm(top.table("arm", _ARM, required=True))  # type: ignore[arg-type]
+        arm_table = top.table("arm", _ARM, required=True)
+        arm = _arm(_from_mjcf(arm_table, arm_reader, source_path))  # type: ignore[arg-type]
     except ArmError as exc:
         raise ScenarioError(str(exc)) from None
     options = _options(top.table("planner", tuple(f.name for f in fields(PlannerOptions))))
@@ -99,6 +119,32 @@ def parse_scenario(text: str, name: str = "scenario", source_path: str = "") -> 
         source=text,
         path=source_path,
     )
+
+
+def _from_mjcf(t: Table, arm_reader: ArmReader | None, source_path: str) -> Table:
+    """``[arm]`` with the keys of its ``mjcf`` file under the ones it gives itself."""
+    if not t.has("mjcf"):
+        if t.has("body"):
+            raise ScenarioError("arm.body names the chain's root body in arm.mjcf; give arm.mjcf")
+        return t
+    mjcf, body = t.raw("mjcf"), t.raw("body")
+    for key, v in (("mjcf", mjcf), ("body", body)):
+        if v is not None and (not isinstance(v, str) or not v.strip()):
+            raise ScenarioError(f"arm.{key} must be a non-empty string, got {shown(v)}")
+    if arm_reader is None:
+        raise ScenarioError(
+            "arm.mjcf needs an MJCF reader: load the scenario with validate.load_scenario "
+            "(the planner reads no MuJoCo files)"
+        )
+    # Joined, not normalised: "scenarios/../models" must follow a symlinked folder as the
+    # operating system does.
+    path = mjcf if os.path.isabs(mjcf) else os.path.join(os.path.dirname(source_path), mjcf)
+    keys = dict(arm_reader(path, body))
+    given = {k: v for k, v in t.data.items() if k not in ("mjcf", "body")}
+    merged = {**keys, **given}
+    if isinstance(keys.get("limits"), dict) and isinstance(given.get("limits"), dict):
+        merged["limits"] = {**keys["limits"], **given["limits"]}
+    return Table(merged, t.path, t.known)
 
 
 def _arm(t: Table) -> PlanarArm:
