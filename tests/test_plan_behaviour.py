@@ -178,18 +178,25 @@ def test_preconditioning_changes_the_iterations_not_the_optimum():
 # -- starts and progress -----------------------------------------------------------------
 
 
-def test_starts_that_cannot_win_are_stopped_early():
-    """B1's four elbow branches: the first wins, the second and third converge to its plan
-    and are stopped, the fourth is stopped as over ten times worse."""
+def test_starts_that_cannot_win_are_skipped_or_stopped_early(monkeypatch):
+    """B1's four elbow branches: the first wins and the second converges to its plan and is
+    stopped; the third and fourth start 36x and 98x above the best initial objective and
+    are not solved at all. Solving every start, the fourth is stopped as over ten times
+    worse than the best plan instead."""
     lines: list[str] = []
     result = plan(b1(), progress=lines.append)
     assert result.success
     notes = [s.worst for s in result.starts]
     assert len(result.starts) == 4 and result.starts[0].feasible and not notes[0]
-    assert sum("converging to the plan of start 1" in n for n in notes) >= 1
-    assert any("over 10x the best" in n for n in notes)
+    assert "converging to the plan of start 1" in notes[1]
+    assert all(n.startswith("skipped: its initial objective is") for n in notes[2:])
+    assert [s.iterations for s in result.starts[2:]] == [0, 0]
     # A line as each start ends, in order (and maybe lines from inside a solve before it).
-    ends = [line for line in lines if line.endswith(("feasible", "infeasible"))]
+    ends = [line for line in lines if line.endswith(("feasible", "infeasible", "lowest"))]
     assert [line.split(":")[0] for line in ends] == [f"start {k}/4" for k in range(1, 5)]
     starts = [int(line.split("/")[0].split()[-1]) for line in lines]
     assert starts == sorted(starts)
+    monkeypatch.setattr("planner.solve.plan.SKIP_START", float("inf"))
+    every = plan(b1())
+    assert every.objective == result.objective
+    assert any("over 10x the best" in s.worst for s in every.starts)

@@ -4,7 +4,9 @@ Words must match exactly. Numbers are compared with stated tolerances: a number 
 1e-6 or more (objectives, angles, coordinates, iteration counts) must agree to one unit in
 its last printed digit (a value at a rounding boundary may print either way); a smaller one is
 a round-off-level measurement (a torque error of 2e-16 N m, say), whose digits depend on the
-machine's floating-point libraries, so it must only not exceed 100 times the printed value.
+machine's floating-point libraries, so it must only not exceed 100 times the printed value;
+and where such a measurement is largest (``at t = 0.1 s, joint 1``) is round-off too, so a
+check's location is not compared when its measured value is below 1e-6.
 """
 
 from __future__ import annotations
@@ -26,7 +28,11 @@ NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
 def _split(line: str) -> tuple[str, list[str]]:
-    """The line with its numbers replaced by '#', and the numbers as printed."""
+    """The line with its numbers replaced by '#', and the numbers as printed (a round-off
+    measurement's location dropped, see the module docstring)."""
+    check = re.match(r"(\s*[\w.]+: )([-+\d.e]+)( .*?\(tolerance [^)]*\))( at .*)?( ok| FAILED)$", line)
+    if check and check.group(4) and abs(float(check.group(2))) < 1e-6:
+        line = check.group(1) + check.group(2) + check.group(3) + " at ..." + check.group(5)
     return NUMBER.sub("#", line), NUMBER.findall(line)
 
 

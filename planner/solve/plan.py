@@ -37,6 +37,7 @@ from .refine import Refinement, refine
 from .reporting import reporting_monitor
 from .result import PlanResult, StartReport
 from .starts import pick_best, race_monitor
+from .threads import one_blas_thread
 
 __all__ = ["plan"]
 
@@ -67,6 +68,11 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
     Raises:
         PlanError: when no attempt can be made (no initial guess exists).
     """
+    with one_blas_thread():
+        return _plan(scenario, progress)
+
+
+def _plan(scenario: Scenario, progress: Progress | None) -> PlanResult:
     t0 = time.perf_counter()
     say = progress or (lambda _msg: None)
     backend = get_backend("slsqp")
@@ -77,7 +83,7 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
     k = pick_best(starts.attempts, opts.feasibility_tolerance)
     scale = starts.attempts[0].objective if starts.attempts[0].objective > 0 else 1.0
     refined = refine(scenario, starts.problem, starts.attempts[k], scale, backend, settings, say)
-    return _result(scenario, guesses[k].label, starts, refined, time.perf_counter() - t0)
+    return _result(scenario, starts.labels[k], starts, refined, time.perf_counter() - t0)
 
 
 @dataclass(frozen=True)
@@ -86,6 +92,7 @@ class _Starts:
 
     problem: TrajectoryProblem
     attempts: list[Attempt]
+    labels: list[str]
     reports: list[StartReport]
 
 
@@ -97,7 +104,10 @@ def _solve_starts(
     say: Progress,
     progress: Progress | None,
 ) -> _Starts:
-    """Solve from every guess in turn, each start raced against those before it."""
+    """Solve from every guess in turn, each start raced against those before it; a guess
+    whose initial objective is over :data:`SKIP_START` times the lowest initial objective
+    is not solved (local optima of different branches differ by orders of magnitude, and
+    such a start has never won)."""
     opts = scenario.options
     problem = build_problem(
         scenario.arm,
@@ -108,13 +118,21 @@ def _solve_starts(
     )
     base = problem.maps
     x0s = [problem.layout.basis.fit(g.t, g.q).reshape(-1) for g in guesses]
+    J0s = [problem.objective_at(problem.evaluate(base.z_of(x)))[0] for x in x0s]
     # The objective is scaled by its value at the first guess, so the solver sees O(1).
-    J0 = problem.objective_at(problem.evaluate(base.z_of(x0s[0])))[0]
+    J0 = J0s[0]
     problem.objective_scale = float(J0) if np.isfinite(J0) and J0 > 0 else 1.0
+    lowest = min((j for j in J0s if np.isfinite(j)), default=np.inf)
     attempts: list[Attempt] = []
+    labels: list[str] = []
     reports: list[StartReport] = []
     tol = opts.feasibility_tolerance
     for i, (g, x0) in enumerate(zip(guesses, x0s, strict=True)):
+        if np.isfinite(lowest) and not J0s[i] <= SKIP_START * lowest:
+            note = f"skipped: its initial objective is {J0s[i] / lowest:.3g}x the lowest"
+            reports.append(StartReport(g.label, float(J0s[i]), 0, 0, 0.0, False, note))
+            say(f"start {i + 1}/{len(guesses)}: {note}")
+            continue
         monitor = race_monitor(problem, attempts, tol)
         if progress is not None:
             monitor = reporting_monitor(problem, f"start {i + 1}/{len(guesses)}", progress, monitor)
@@ -122,6 +140,7 @@ def _solve_starts(
             problem, x0, base=base, backend=backend, settings=settings, monitor=monitor
         )
         attempts.append(a)
+        labels.append(g.label)
         ok = a.feasible(tol) and not a.stopped
         note = a.stopped or ("" if ok else a.worst().describe())
         reports.append(
@@ -131,7 +150,12 @@ def _solve_starts(
             f"start {i + 1}/{len(guesses)}: J = {a.objective:.6g}, {a.iterations} "
             f"iterations, {'feasible' if ok else 'infeasible'}"
         )
-    return _Starts(problem, attempts, reports)
+    return _Starts(problem, attempts, labels, reports)
+
+
+#: A guess whose initial objective exceeds the lowest initial objective by this factor is not
+#: solved (see :func:`_solve_starts`).
+SKIP_START = 30.0
 
 
 def _message(best: Attempt, failed: list[Check], tol: float) -> str:

@@ -15,7 +15,7 @@ two nodes are among the six, so this also holds the links clear at every node. T
 is (M - 1) n whatever the number of obstacles; the minimum is piecewise smooth, and its
 Jacobian (the nearest pair's gradient, chained through the joint-position Jacobians at both
 nodes) is exact wherever the nearest pair is unique. Pieces beyond an influence distance of
-a quarter of the reach are not evaluated (the row reads min(distance, cutoff), continuous
+a tenth of the reach are not evaluated (the row reads min(distance, cutoff), continuous
 and constant out there), so the cost grows with the obstacles near the arm, not with all.
 What the hull misses (the bulge of a rotating link beyond the chord, of order
 R dtheta^2 / 8) is caught by the certified check between samples
@@ -35,7 +35,11 @@ from ...world.obstacles import CLEARANCE_BUFFER, ObstacleSet
 from ..evaluation import Evaluation
 from .base import Constraint, RowInfo
 
-__all__ = ["Clearance"]
+__all__ = ["INFLUENCE", "Clearance"]
+
+#: Pieces farther than this fraction of the reach from a link's swept hull are not evaluated
+#: (a step moves a link by much less; the dense re-check certifies the motion anyway).
+INFLUENCE = 0.1
 
 Array = NDArray[np.float64]
 
@@ -53,7 +57,7 @@ class Clearance(Constraint):
         self.scale = 0.1 * arm.reach
         # Influence distance: pieces farther than this from a link's swept hull cannot make
         # its row active; the row reads min(distance, cutoff), continuous, constant beyond.
-        self.cutoff = self.required + 0.25 * arm.reach
+        self.cutoff = self.required + INFLUENCE * arm.reach
         self.M = M
 
     @property
