@@ -118,13 +118,21 @@ def test_objective_and_constraint_gradients(n, basis, objective, task):
         assert_close(J, central_jacobian(lambda x, block=block: block(x)[0], z, H), kind)
 
 
-@pytest.mark.parametrize("block", ["path.deviation", "path.heading", "goal.tip", "limits.tau"])
-def test_each_block_separately(block):
-    """Every block's own Jacobian, so a wrong one cannot hide behind a right neighbour."""
+@pytest.mark.parametrize(
+    ("block", "task"),
+    [
+        ("path.deviation", "arc"),
+        ("path.heading", "arc"),
+        ("path.deviation", "polyline"),
+        ("path.heading", "polyline"),
+        ("goal.tip", "tip"),
+        ("limits.tau", "tip"),
+    ],
+)
+def test_each_block_separately(block, task):
+    """Every block's own Jacobian, so a wrong one cannot hide behind a right neighbour (an
+    arc's rows hold the tip to the nearest point, a polyline's to each node's segment)."""
     rng = np.random.default_rng(7)
-    task = {"path.deviation": "arc", "path.heading": "arc", "goal.tip": "tip", "limits.tau": "tip"}[
-        block
-    ]
     prob, z = problem_for(4, "bspline", "power", task, rng)
     c = next(c for c in prob.constraints if c.name == block)
     _values, J = c.evaluate(prob.evaluate(z))

@@ -30,7 +30,9 @@ NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 def _split(line: str) -> tuple[str, list[str]]:
     """The line with its numbers replaced by '#', and the numbers as printed (a round-off
     measurement's location dropped, see the module docstring)."""
-    check = re.match(r"(\s*[\w.]+: )([-+\d.e]+)( .*?\(tolerance [^)]*\))( at .*)?( ok| FAILED)$", line)
+    check = re.match(
+        r"(\s*[\w.]+: )([-+\d.e]+)( .*?\(tolerance [^)]*\))( at .*)?( ok| FAILED)$", line
+    )
     if check and check.group(4) and abs(float(check.group(2))) < 1e-6:
         line = check.group(1) + check.group(2) + check.group(3) + " at ..." + check.group(5)
     return NUMBER.sub("#", line), NUMBER.findall(line)

@@ -13,9 +13,16 @@ from ..motion.basis import TrajectoryBasis
 from ..spec.options import PlannerOptions
 from ..spec.task import PathTask, PointToPointTask, Task, unwrap_goal_angle
 from ..world.obstacles import ObstacleSet
+from ..world.paths import PolylinePath
 from .constraints.base import Constraint, LinearEquality
 from .constraints.boundary import JointState, TipAngle, TipPosition
 from .constraints.clearance import Clearance
+from .constraints.corridor import (
+    SegmentCorridor,
+    SegmentHeading,
+    corner_nodes,
+    default_corner_times,
+)
 from .constraints.limits import JointBounds, TorqueBounds
 from .constraints.path import PathDeviation, PathHeading
 from .layout import Layout
@@ -61,10 +68,12 @@ def build_problem(
     duration: float,
     extra_times: Sequence[float] = (),
     obstacles: ObstacleSet | None = None,
+    corner_times: Sequence[float] | None = None,
 ) -> TrajectoryProblem:
     """The NLP of ``task`` (see :mod:`.layout`) on the samples plus ``extra_times`` [s]; with
     ``obstacles`` (and ``options.avoid_obstacles``) a clearance block keeps every link away
-    from them."""
+    from them. A polyline path's corners are passed at the samples nearest ``corner_times``
+    [s] (default: in proportion to the arc length, :mod:`.constraints.corridor`)."""
     basis = make_basis(options, duration)
     times, sample_index = node_times(duration, options.samples, extra_times)
     M = len(times)
@@ -76,7 +85,7 @@ def build_problem(
     if isinstance(task, PointToPointTask):
         _goal(arm, task, duration, M, eqs, cons)
     else:
-        _path(arm, task, options, M, cons)
+        _path(arm, task, options, times, sample_index, corner_times, cons)
     cons += _limits(arm, M)
     if obstacles is not None and len(obstacles) and options.avoid_obstacles:
         cons.append(Clearance(arm, obstacles, options.margin, M))
@@ -129,18 +138,35 @@ def _goal(
 
 
 def _path(
-    arm: PlanarArm, task: PathTask, options: PlannerOptions, M: int, cons: list[Constraint]
+    arm: PlanarArm,
+    task: PathTask,
+    options: PlannerOptions,
+    times: Array,
+    sample_index: NDArray[np.int64],
+    corner_times: Sequence[float] | None,
+    cons: list[Constraint],
 ) -> None:
     """The path's end (and start, when the start configuration is free), the corridor and
-    forward motion along the path at every node."""
-    path = task.path
+    forward motion along the path at every node: a polyline's nodes each on one segment and
+    its corners passed at samples (:mod:`.constraints.corridor`), an arc's nodes held to the
+    nearest point of the arc (:mod:`.constraints.path`)."""
+    path, M = task.path, len(times)
     cons.append(TipPosition("path.end", arm, path.end, M - 1))
     if task.q_start is None:
         cons.append(TipPosition("path.start", arm, path.start, 0))
     # A little inside the tolerance at the nodes, so the motion between them (checked on
     # the dense grid) can stay within the tolerance itself.
-    cons.append(PathDeviation(path, options.path_tolerance * (1 - PATH_BUFFER), M))
-    cons.append(PathHeading(path, M))
+    tol = options.path_tolerance * (1 - PATH_BUFFER)
+    if isinstance(path, PolylinePath):
+        T = float(times[-1])
+        at = default_corner_times(path, T) if corner_times is None else np.asarray(corner_times)
+        # Corners are passed at samples, so every refinement keeps the same assignment.
+        corners = sample_index[corner_nodes(path, times[sample_index], at)]
+        cons.append(SegmentCorridor(path, tol, corners, M))
+        cons.append(SegmentHeading(path, corners, M))
+    else:
+        cons.append(PathDeviation(path, tol, M))
+        cons.append(PathHeading(path, M))
 
 
 def _limits(arm: PlanarArm, M: int) -> list[Constraint]:

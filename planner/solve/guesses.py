@@ -18,10 +18,11 @@ from ..errors import PlanError
 from ..model.arm import PlanarArm
 from ..model.ik import ik_branches, solve_ik
 from ..motion.profiles import along_path, minimum_jerk, minimum_jerk_blend, with_via
+from ..nlp.constraints.corridor import default_corner_times
 from ..spec.scenario import Scenario
 from ..spec.task import PathTask, PointToPointTask
 from ..world.obstacles import ObstacleSet
-from ..world.paths import TipPath
+from ..world.paths import PolylinePath, TipPath
 from .rrt import connect
 
 __all__ = ["Guess", "avoided_obstacles", "detours", "initial_guesses", "track_path"]
@@ -128,14 +129,30 @@ def _path(scenario: Scenario, task: PathTask) -> list[Guess]:
     return guesses
 
 
+def path_timing(path: TipPath, t: Array, duration: float) -> Array:
+    """Arc length [m] along ``path`` at times ``t`` [s]: minimum-jerk timing from rest to
+    rest, on a polyline between consecutive vertices, the tip at rest at each corner when
+    the planner's problem passes it (:func:`~planner.nlp.constraints.corridor.
+    default_corner_times`), so the guess turns each corner within the corridor."""
+    if isinstance(path, PolylinePath) and len(path.points) > 2:
+        seg = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
+        arc = np.r_[0.0, np.cumsum(seg)]
+        knots = np.r_[0.0, default_corner_times(path, duration), duration]
+    else:
+        arc, knots = np.array([0.0, path.length]), np.array([0.0, duration])
+    i = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+    s = (t - knots[i]) / (knots[i + 1] - knots[i])
+    return arc[i] + (arc[i + 1] - arc[i]) * minimum_jerk_blend(np.clip(s, 0.0, 1.0))
+
+
 def track_path(
     arm: PlanarArm, path: TipPath, q_start: Array, duration: float, count: int = 61
 ) -> tuple[Array, Array] | None:
-    """Joint motion whose tip follows ``path`` with minimum-jerk timing, by IK at ``count``
-    points each seeded with the previous solution: (t, q), or None if IK fails on the way."""
+    """Joint motion whose tip follows ``path`` with the timing of :func:`path_timing`, by IK
+    at ``count`` points each seeded with the previous solution: (t, q), or None if IK fails
+    on the way."""
     t = np.linspace(0.0, duration, count)
-    sigma = path.length * minimum_jerk_blend(t / duration)
-    pts = path.point(sigma)
+    pts = path.point(path_timing(path, t, duration))
     qs = [np.asarray(q_start, dtype=float)]
     for p in pts[1:]:
         q = solve_ik(arm, p, qs[-1])
