@@ -21,7 +21,7 @@ from typing import Any, Literal, TextIO
 import pyarrow as pa
 
 from .errors import SweepError
-from .executors.base import Executor
+from .executors.base import Executor, Finished
 from .points import Point, generate_points
 from .progress import Progress
 from .row import GOOD_VERDICTS, failure_row, schema
@@ -155,10 +155,7 @@ def run(
     """
     t0 = time.perf_counter()
     spec = spec_or_path if isinstance(spec_or_path, SweepSpec) else load_sweep(spec_or_path)
-    if timeout is not None and not timeout > 0:
-        raise SweepError(f"timeout must be > 0 [s], got {timeout!r}")
-    if workers is not None and workers < 1:
-        raise SweepError(f"workers must be >= 1, got {workers!r}")
+    _check_options(timeout, workers)
     out_dir = Path(out) if out is not None else Path("out") / spec.name
     store = ResultStore(out_dir, schema(spec))
     owned = isinstance(executor, str)
@@ -168,84 +165,136 @@ def run(
         else executor
     )
     done = store.open()
-    kinds = {a.name: a.kind for a in spec.axes} | {d.name: "float" for d in spec.derived}
-    order: dict[str, int] = {}
-    pending: dict[int, Point] = {}
-    counts = {"ran": 0, "skipped": 0, "duplicates": 0}
     progress = Progress(spec.name, spec.count(), stream=stream, quiet=quiet)
-
-    def write(point: Point, row: dict[str, Any]) -> None:
-        values = {k: _column_value(kinds[k], v) for k, v in point.values.items()}
-        store.append({**values, **row, "scenario_hash": point.scenario_hash})
-        counts["ran"] += 1
-        progress.update(failed=row["status"] != "solved")
-
-    def tasks() -> Iterator[PointTask]:
-        for p in generate_points(spec):
-            if p.scenario_hash in order:
-                counts["duplicates"] += 1
-                progress.done += 1
-                continue
-            order[p.scenario_hash] = p.index
-            if p.scenario_hash in done:
-                counts["skipped"] += 1
-                progress.done += 1
-                continue
-            if p.error:
-                write(p, failure_row("invalid", p.error))
-                continue
-            pending[p.index] = p
-            traj = f"trajectories/{p.scenario_hash[:16]}.npz" if spec.save_trajectories else None
-            yield PointTask(
-                p.index,
-                p.scenario_hash,
-                p.text,
-                spec.name,
-                str(spec.base_path),
-                validate,
-                str((out_dir / traj).resolve()) if traj else None,
-                traj,
-            )
-
-    def outcome(table: pa.Table, figures: tuple[Path, ...]) -> SweepOutcome:
-        return SweepOutcome(
-            spec,
-            table,
-            out_dir,
-            store.results_path,
-            figures,
-            ex.name,
-            ex.workers,
-            counts["ran"],
-            counts["skipped"],
-            counts["duplicates"],
-            time.perf_counter() - t0,
-        )
-
-    try:
-        try:
-            with ex if owned else contextlib.nullcontext(ex):
-                progress.show(force=True)
-                for fin in ex.run(tasks()):
-                    write(pending.pop(fin.task.index), fin.row)
-        except KeyboardInterrupt:
-            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-            try:
-                progress.close()
-                table = store.merge(order)
-            finally:
-                signal.signal(signal.SIGINT, previous)
-            raise SweepInterrupted(outcome(table, ())) from None
-        progress.close()
-        table = store.merge(order)
-    finally:
-        store.release()
+    feed = _Feed(spec, out_dir, validate, done, store, progress, t0)
+    table = _execute(feed, ex, owned, store)
     figures: tuple[Path, ...] = ()
     if plots:
         from .plots import write_plots
 
         figures = tuple(write_plots(table, spec, out_dir))
-    return outcome(table, figures)
+    return feed.outcome(table, figures, ex)
+
+
+def _check_options(timeout: float | None, workers: int | None) -> None:
+    if timeout is not None and not timeout > 0:
+        raise SweepError(f"timeout must be > 0 [s], got {timeout!r}")
+    if workers is not None and workers < 1:
+        raise SweepError(f"workers must be >= 1, got {workers!r}")
+
+
+class _Feed:
+    """The points of one run on their way to the executor, and their rows on the way back.
+
+    Points already done in the folder are skipped, repeats of an earlier point's scenario
+    counted and skipped, invalid points written at once as ``invalid`` rows; the rest are
+    sent as tasks (generated lazily, as the executor asks for them).
+    """
+
+    def __init__(
+        self,
+        spec: SweepSpec,
+        out_dir: Path,
+        validate: bool,
+        done: set[str],
+        store: ResultStore,
+        progress: Progress,
+        t0: float,
+    ) -> None:
+        self.spec, self.out_dir, self.validate = spec, out_dir, validate
+        self.done, self.store, self.progress, self.t0 = done, store, progress, t0
+        self.kinds = {a.name: a.kind for a in spec.axes} | {d.name: "float" for d in spec.derived}
+        #: scenario hash -> point index, for every point met (the table's row order).
+        self.order: dict[str, int] = {}
+        #: points sent to the executor and not yet back, by index.
+        self.pending: dict[int, Point] = {}
+        self.counts = {"ran": 0, "skipped": 0, "duplicates": 0}
+
+    def tasks(self) -> Iterator[PointTask]:
+        """The tasks of the points still to plan, one at a time."""
+        for p in generate_points(self.spec):
+            if self._skipped(p):
+                continue
+            if p.error:
+                self.write(p, failure_row("invalid", p.error))
+                continue
+            self.pending[p.index] = p
+            yield self._task(p)
+
+    def _skipped(self, p: Point) -> bool:
+        """Whether ``p`` repeats an earlier point's scenario or is done in the folder."""
+        if p.scenario_hash in self.order:
+            self.counts["duplicates"] += 1
+        else:
+            self.order[p.scenario_hash] = p.index
+            if p.scenario_hash not in self.done:
+                return False
+            self.counts["skipped"] += 1
+        self.progress.done += 1
+        return True
+
+    def _task(self, p: Point) -> PointTask:
+        spec = self.spec
+        traj = f"trajectories/{p.scenario_hash[:16]}.npz" if spec.save_trajectories else None
+        return PointTask(
+            p.index,
+            p.scenario_hash,
+            p.text,
+            spec.name,
+            str(spec.base_path),
+            self.validate,
+            str((self.out_dir / traj).resolve()) if traj else None,
+            traj,
+        )
+
+    def finished(self, fin: Finished) -> None:
+        """A task came back: write its row."""
+        self.write(self.pending.pop(fin.task.index), fin.row)
+
+    def write(self, point: Point, row: dict[str, Any]) -> None:
+        values = {k: _column_value(self.kinds[k], v) for k, v in point.values.items()}
+        self.store.append({**values, **row, "scenario_hash": point.scenario_hash})
+        self.counts["ran"] += 1
+        self.progress.update(failed=row["status"] != "solved")
+
+    def outcome(self, table: pa.Table, figures: tuple[Path, ...], ex: Executor) -> SweepOutcome:
+        return SweepOutcome(
+            self.spec,
+            table,
+            self.out_dir,
+            self.store.results_path,
+            figures,
+            ex.name,
+            ex.workers,
+            self.counts["ran"],
+            self.counts["skipped"],
+            self.counts["duplicates"],
+            time.perf_counter() - self.t0,
+        )
+
+
+def _execute(feed: _Feed, ex: Executor, owned: bool, store: ResultStore) -> pa.Table:
+    """Run ``feed``'s tasks on ``ex`` (entering it if ``owned``) and merge the table; on
+    Ctrl-C, merge the finished rows (further Ctrl-C held off) and raise
+    :class:`SweepInterrupted`. The folder is released either way."""
+    try:
+        try:
+            with ex if owned else contextlib.nullcontext(ex):
+                feed.progress.show(force=True)
+                for fin in ex.run(feed.tasks()):
+                    feed.finished(fin)
+        except KeyboardInterrupt:
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                feed.progress.close()
+                table = store.merge(feed.order)
+            finally:
+                signal.signal(signal.SIGINT, previous)
+            raise SweepInterrupted(feed.outcome(table, (), ex)) from None
+        feed.progress.close()
+        return store.merge(feed.order)
+    finally:
+        store.release()
 
 
 def run_sweep(spec_or_path: SweepSpec | str | Path, **options: Any) -> pa.Table:
