@@ -1,7 +1,9 @@
 """Planning speed: benchmark B1 solved by armplan and, in the same run, by what a user without
 armplan would write (SLSQP with finite-difference gradients and torques from MuJoCo's
-``mj_inverse``); then the paper's obstacle case, and 3R and 6R arms among 1, 4 and 16
-obstacles (solve time and constraint rows, to show how the cost grows with obstacles).
+``mj_inverse``) and by a plain SLSQP script with exact gradients from armplan's own dynamics
+(``_exact_slsqp.py``); then the paper's obstacle case, and 3R and 6R arms among 1, 4 and 16
+obstacles (solve time and constraint rows, to show how the cost grows with obstacles). BLAS
+is held to one thread (threadpoolctl) for the whole run.
 
     python benchmarks/plan.py [--quick] [--skip-b1] [--skip-obstacles]
 
@@ -23,8 +25,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _exact_slsqp import ExactSLSQP
 from _timing import fmt_bytes, peak_memory
 
 from planner import (
@@ -179,22 +183,25 @@ def main() -> None:
     ap.add_argument("--skip-obstacles", action="store_true")
     args = ap.parse_args()
     repeats = 5 if args.quick else 15
-    if not args.skip_b1:
-        b1_table(repeats)
-    if not args.skip_obstacles:
-        obstacle_table(repeats)
+    with threadpool_limits(limits=1):
+        if not args.skip_b1:
+            b1_table(repeats)
+        if not args.skip_obstacles:
+            obstacle_table(repeats)
 
 
 def b1_table(repeats: int) -> None:
     base = Baseline()
+    exact = "SLSQP + exact gradients (armplan dynamics)"
     cases = [
         ("armplan, default (4 starts)", lambda: plan(b1())),
         ("armplan, 1 start", lambda: plan(b1(starts=1))),
+        (exact, lambda: ExactSLSQP(b1(starts=1)).solve()),
         ("SLSQP + finite differences + mj_inverse", base.solve),
     ]
     rows = []
     for label, fn in cases:
-        runs = repeats if label.startswith("armplan") else max(5, repeats // 3)
+        runs = repeats if label.startswith(("armplan", exact)) else max(5, repeats // 3)
         t, r = median_wall(fn, runs)
         it, J, ok = (
             (r.iterations, r.objective, r.success)
@@ -214,6 +221,12 @@ def b1_table(repeats: int) -> None:
             f"{abs(J / J_STAR - 1):>11.1e} {tb / t:>8.1f}x {fmt_bytes(mem):>12}"
             f"{'' if ok else '  (not converged)'}"
         )
+    t_exact = next(r[1] for r in rows if r[0] == exact)
+    print(
+        f"armplan default vs the exact-gradient SLSQP script: {t_exact / rows[0][1]:.2f}x "
+        f"({rows[0][1] * 1e3:.2f} ms against {t_exact * 1e3:.2f} ms; 1 start: "
+        f"{t_exact / rows[1][1]:.2f}x)"
+    )
 
 
 def obstacle_table(repeats: int) -> None:
