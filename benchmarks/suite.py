@@ -19,8 +19,9 @@ re-checked on that grid only; clearance is certified continuously).
 
 Timing: BLAS is held to one thread (threadpoolctl) for the whole run. Each case's wall time
 is the median of ``--repeats`` plans. The host is shared, so the run also times a reference
-plan (B1 with one start: the 3R arm, quintic, 101 samples) at its start and end (median of 9
-each) and reports every time also as a multiple of it; those ratios compare across runs.
+plan (B1 with one start: the 3R arm, quintic, 101 samples; median of 9) before each class,
+before the shipped scenarios and at the end, and reports every time also as a multiple of
+the median of those; the ratios compare across runs better than the times.
 p90 is numpy's linearly interpolated 90th percentile.
 
 Writes ``benchmarks/results/suite-<label>.json`` (or ``--out``) atomically, and prints a
@@ -359,9 +360,12 @@ def main(argv: list[str] | None = None) -> int:
         cases = _suite_cases.make_cases(args.seed, classes, per_class)
         t_gen = time.perf_counter() - t_gen
         ref_runs = 3 if args.quick else 9
-        ref_before = reference_time(ref_runs)
+        refs = [reference_time(ref_runs)]  # before each class, before shipped, at the end
+        ref_before = refs[0]
         records = []
         for k, case in enumerate(cases):
+            if k and case.cls != cases[k - 1].cls:
+                refs.append(reference_time(ref_runs))
             rec = run_one(case.name, case.text, args.repeats)
             rec |= {"class": case.cls, "n": case.n, "index": case.index, "sha256": case.sha256}
             rec["time_ratio"] = rec["time"] / ref_before if rec["time"] is not None else None
@@ -374,6 +378,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         shipped = []
         if args.shipped:
+            refs.append(reference_time(ref_runs))
             for path in sorted((ROOT / "scenarios").glob("*.toml")):
                 text = path.read_text(encoding="utf-8")
                 rec = run_one(path.stem, text, args.repeats)
@@ -386,8 +391,9 @@ def main(argv: list[str] | None = None) -> int:
                     file=sys.stderr,
                     flush=True,
                 )
-        ref_after = reference_time(ref_runs)
-    ref = statistics.median([ref_before, ref_after])
+        refs.append(reference_time(ref_runs))
+    ref_after = refs[-1]
+    ref = statistics.median(refs)
     for rec in [*records, *shipped]:
         rec["time_ratio"] = rec["time"] / ref if rec["time"] is not None else None
         rec["compare"] = compare(rec, base)
@@ -413,6 +419,7 @@ def main(argv: list[str] | None = None) -> int:
             "what": "B1, one start (3R, quintic, 101 samples)",
             "before": ref_before,
             "after": ref_after,
+            "all": refs,
             "time": ref,
         },
         "baseline_file": str(args.baseline) if base else None,
@@ -424,7 +431,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"suite {args.label}: seed {args.seed}, {len(records)} cases, planner "
         f"{result['planner_commit']}, BLAS 1 thread, reference plan {ref * 1e3:.1f} ms "
-        f"(before {ref_before * 1e3:.1f}, after {ref_after * 1e3:.1f}), load "
+        f"(median of {len(refs)}: {', '.join(f'{x * 1e3:.1f}' for x in refs)}), load "
         f"{load_start[0]:.1f} -> {os.getloadavg()[0]:.1f}"
     )
     print_table(records, "")
