@@ -29,7 +29,8 @@ samples, then any check points added; objective on the samples only):
   ends). The corner of a polyline is passed between the last sample on one segment and the
   first on the next: that sample index selects a local optimum. It starts from the IK guess's
   crossing; for paths every one of armplan's initial guesses is solved too, and ``--scan W``
-  solves the best one's every crossing within W samples of its own.
+  solves the best one's every crossing within W samples of its own (extending the range by
+  3 samples at a time, up to 3 W, while the best certified crossing is near its edge).
 
 Initial guess: armplan's first (``planner.initial_guesses``: minimum-jerk to the first IK
 branch for B1, inverse kinematics tracked along the path for paths), fitted to the basis.
@@ -697,14 +698,38 @@ def main(argv: list[str] | None = None) -> int:
                 if good and args.scan > 0 and len(starts[good[0]].corner_samples) == 1:
                     g = min(good, key=lambda i: starts[i].objective)
                     k0 = starts[g].corner_samples[0]
-                    lo = max(1, k0 - args.scan)
-                    hi = min(scenario.options.samples - 1, k0 + args.scan + 1)
-                    scan = []
-                    for k in range(lo, hi):
+                    last = scenario.options.samples - 2
+                    todo = list(range(max(1, k0 - args.scan), min(last, k0 + args.scan) + 1))
+                    scan: list[dict[str, object]] = []
+                    done: set[int] = set()
+                    while todo:
+                        k = todo.pop(0)
+                        done.add(k)
                         o = plan_casadi(scenario, args.rounds, [k], guess=g)
                         scan.append({"guess": g + 1, "corner_sample": k, **o.as_dict()})
                         lines.append(_line(f"{name}: guess {g + 1}, corner at {k}", o))
                         print(lines[-1], flush=True)
+                        if todo:
+                            continue
+                        # While the best certified crossing is within 2 samples of the scanned
+                        # range's edge, extend the range there (at most 3 W beyond).
+                        ok = [r for r in scan if r["dense_check_passed"]]
+                        if not ok:
+                            break
+                        kb = int(min(ok, key=lambda r: r["objective"])["corner_sample"])
+                        for edge, step in ((min(done), -1), (max(done), 1)):
+                            nxt = edge + step
+                            if (
+                                abs(kb - edge) <= 2
+                                and 1 <= nxt <= last
+                                and abs(nxt - k0) <= 3 * args.scan
+                            ):
+                                todo += [
+                                    x
+                                    for x in range(nxt, nxt + 3 * step, step)
+                                    if 1 <= x <= last and x not in done
+                                ]
+                    scan.sort(key=lambda r: int(r["corner_sample"]))
                     rec["scan"] = scan
                     ok = [r for r in scan if r["dense_check_passed"]]
                     if ok:
