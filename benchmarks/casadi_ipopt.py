@@ -627,10 +627,12 @@ def load_case(name: str) -> planner.Scenario:
     return planner.load_scenario(path)
 
 
-def _line(label: str, o: Outcome, time_s: float | None = None) -> str:
-    t = o.time if time_s is None else time_s
-    build = sum(r.build for r in o.rounds)
-    ipopt = sum(r.solve for r in o.rounds)
+def _line(label: str, o: Outcome, runs: list[Outcome] | None = None) -> str:
+    """One row of the table; with ``runs`` the times are their medians."""
+    runs = runs or [o]
+    t = statistics.median(r.time for r in runs)
+    build = statistics.median(sum(x.build for x in r.rounds) for r in runs)
+    ipopt = statistics.median(sum(x.solve for x in r.rounds) for r in runs)
     return (
         f"{label:<34} {t:>8.2f} s {build:>8.2f} s {ipopt:>8.2f} s {o.iterations:>6d} "
         f"{len(o.rounds):>6d} {o.nodes:>6d} {o.objective:>12.7g} "
@@ -682,8 +684,7 @@ def main(argv: list[str] | None = None) -> int:
                     **first.as_dict(),
                 },
             }
-            t_med = statistics.median(r.time for r in runs)
-            lines.append(_line(f"{name}: first guess (median of {len(runs)})", first, t_med))
+            lines.append(_line(f"{name}: first guess (median of {len(runs)})", first, runs))
             print(lines[-1], flush=True)
             if path_task:
                 count = len(planner.initial_guesses(scenario))
