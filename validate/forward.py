@@ -20,6 +20,7 @@ feed-forward the loop only corrects integration error; how much torque it adds i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -89,10 +90,12 @@ class Simulation:
 
 def simulate(arm: PlanarArm, trajectory: Trajectory, steps_per_motion: int = 4000) -> Simulation:
     """Run the plan forward from its start state for its duration, RK4 with step
-    ``T / steps_per_motion`` (at most T / 2000)."""
+    ``T / steps_per_motion`` (at most T / 2000), the number of steps rounded up so that
+    every sample time is a step time (the state is recorded there, not up to h / 2 away)."""
     T = trajectory.duration
     steps = max(int(steps_per_motion), 2000)
-    steps += steps % 2  # even, for Simpson's rule
+    per = math.lcm(max(len(trajectory.t) - 1, 1), 2)  # even, for Simpson's rule
+    steps = -(-steps // per) * per
     h = T / steps
     model = simulation_model(arm, h)
     data = mujoco.MjData(model)
