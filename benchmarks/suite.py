@@ -355,6 +355,10 @@ def main(argv: list[str] | None = None) -> int:
     base = _baseline(args.baseline)
     started = time.time()
     load_start = os.getloadavg()
+    head, planner_commit = (
+        _git("rev-parse", "--short", "HEAD"),
+        _git("log", "-1", "--format=%h", "--", "planner"),
+    )
     with threadpool_limits(limits=1):
         t_gen = time.perf_counter()
         cases = _suite_cases.make_cases(args.seed, classes, per_class)
@@ -404,8 +408,8 @@ def main(argv: list[str] | None = None) -> int:
         "classes": classes,
         "cases_per_class": per_class,
         "repeats": args.repeats,
-        "git_head": _git("rev-parse", "--short", "HEAD"),
-        "planner_commit": _git("log", "-1", "--format=%h", "--", "planner"),
+        "git_head": head,
+        "planner_commit": planner_commit,
         "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
         "host": {
             "python": platform.python_version(),
