@@ -34,6 +34,7 @@ def plan_rows(result: PlanResult) -> Rows:
             f"{result.iterations} ({len(result.starts)} starts, {result.refinements} refinements)",
         ),
         ("winning start", result.start),
+        ("solver", f"{result.solver} ({result.solver_reason})"),
     ]
     goal = result.check("goal.tip") or result.check("goal.q") or result.check("path.end")
     if goal is not None:

@@ -194,7 +194,8 @@ def test_starts_that_cannot_win_are_skipped_or_stopped_early(monkeypatch):
     # A line as each start ends, in order (and maybe lines from inside a solve before it).
     ends = [line for line in lines if line.endswith(("feasible", "infeasible", "lowest"))]
     assert [line.split(":")[0] for line in ends] == [f"start {k}/4" for k in range(1, 5)]
-    starts = [int(line.split("/")[0].split()[-1]) for line in lines]
+    assert lines[0].startswith("solver: slsqp (auto")
+    starts = [int(line.split("/")[0].split()[-1]) for line in lines if line.startswith("start")]
     assert starts == sorted(starts)
     monkeypatch.setattr("planner.solve.plan.SKIP_START", float("inf"))
     every = plan(b1())

@@ -12,6 +12,8 @@ solve), planned end to end.
 
 With Simpson's rule on 201 samples the cubic's integrand (degree 2) is integrated exactly, so
 the planner must match that closed form to 1e-7 relative (the SLSQP tolerance).
+
+Every installed backend (``planner.solver``) is held to the same optima.
 """
 
 from __future__ import annotations
@@ -29,8 +31,16 @@ from planner import (
 )
 from planner.nlp.build import make_basis
 from planner.nlp.objectives import quadrature_weights
+from planner.solve.backends import BACKENDS, available
 
 T, D, Q0 = 1.5, 1.2, 0.3
+INSTALLED = [name for name in BACKENDS if not available(name)]
+
+
+@pytest.fixture(params=INSTALLED)
+def solver(request) -> str:
+    """Each installed backend in turn."""
+    return request.param
 
 
 def one_link(**kw) -> PlanarArm:
@@ -43,13 +53,15 @@ def joint_inertia(arm: PlanarArm) -> float:
 
 @pytest.mark.parametrize("basis", ["quintic", "bspline"])
 @pytest.mark.parametrize("goal", ["q_goal", "tip"])
-def test_single_link_torque_optimum_is_the_cubic(basis, goal):
+def test_single_link_torque_optimum_is_the_cubic(basis, goal, solver):
     arm = one_link()
     if goal == "q_goal":
         task = PointToPointTask(q_start=[Q0], q_goal=[Q0 + D])
     else:
         task = PointToPointTask(q_start=[Q0], goal=0.5 * np.array([np.cos(Q0 + D), np.sin(Q0 + D)]))
-    opts = PlannerOptions(objective="torque", basis=basis, samples=201, quadrature="simpson")
+    opts = PlannerOptions(
+        objective="torque", basis=basis, samples=201, quadrature="simpson", solver=solver
+    )
     r = plan(Scenario("cubic", T, arm, task, opts))
     assert r.success, r.message
     Jexact = joint_inertia(arm) ** 2 * 12 * D**2 / T**3
@@ -60,11 +72,13 @@ def test_single_link_torque_optimum_is_the_cubic(basis, goal):
     )
 
 
-def test_trapezoid_optimum_matches_an_independent_kkt_solve():
+def test_trapezoid_optimum_matches_an_independent_kkt_solve(solver):
     """With the trapezoid rule the discrete optimum is not exactly the cubic; it is the
     solution of an equality-constrained QP, solved here directly from the basis matrices."""
     arm = one_link()
-    opts = PlannerOptions(objective="torque", basis="bspline", control_points=9, samples=41)
+    opts = PlannerOptions(
+        objective="torque", basis="bspline", control_points=9, samples=41, solver=solver
+    )
     r = plan(Scenario("kkt", T, arm, PointToPointTask(q_start=[Q0], q_goal=[Q0 + D]), opts))
     basis = make_basis(opts, T)
     t = np.linspace(0, T, 41)
@@ -80,7 +94,7 @@ def test_trapezoid_optimum_matches_an_independent_kkt_solve():
     np.testing.assert_allclose(r.trajectory.coefficients[:, 0], c, rtol=0, atol=1e-7)
 
 
-def test_rest_acceleration_forces_minimum_jerk():
+def test_rest_acceleration_forces_minimum_jerk(solver):
     arm = one_link()
     opts = PlannerOptions(
         objective="torque",
@@ -88,6 +102,7 @@ def test_rest_acceleration_forces_minimum_jerk():
         samples=201,
         quadrature="simpson",
         rest_acceleration=True,
+        solver=solver,
     )
     r = plan(Scenario("minjerk", T, arm, PointToPointTask(q_start=[Q0], q_goal=[Q0 + D]), opts))
     assert r.success, r.message
@@ -108,10 +123,14 @@ def test_rest_acceleration_forces_minimum_jerk():
     assert r.objective == pytest.approx(J**2 * D**2 * 120 / 7 / T**3, rel=1e-6)
 
 
-def test_holding_a_pose_costs_no_power():
+def test_holding_a_pose_costs_no_power(solver):
     arm = PlanarArm([0.4, 0.3, 0.2], [1.0, 2.0, 1.0])
     q0 = np.array([0.4, -0.3, 0.9])
-    r = plan(Scenario("hold", 2.0, arm, PointToPointTask(q_start=q0, q_goal=q0)))
+    r = plan(
+        Scenario(
+            "hold", 2.0, arm, PointToPointTask(q_start=q0, q_goal=q0), PlannerOptions(solver=solver)
+        )
+    )
     assert r.success
     assert 0.0 <= r.objective <= 1e-20
     np.testing.assert_allclose(
@@ -119,15 +138,21 @@ def test_holding_a_pose_costs_no_power():
     )
 
 
-def b1() -> Scenario:
+def b1(solver: str = "auto") -> Scenario:
     arm = PlanarArm(
         [0.4, 0.4, 0.4], [1.0, 2.0, 1.0], gravity=9.81, limits=JointLimits(qdd_max=[3.0, 3.0, 3.0])
     )
-    return Scenario("B1", 2.0, arm, PointToPointTask(q_start=[-0.5, 1.0, 0.8], goal=[0.5, 0.6]))
+    return Scenario(
+        "B1",
+        2.0,
+        arm,
+        PointToPointTask(q_start=[-0.5, 1.0, 0.8], goal=[0.5, 0.6]),
+        PlannerOptions(solver=solver),
+    )
 
 
-def test_benchmark_b1_reaches_the_published_optimum():
-    r = plan(b1())
+def test_benchmark_b1_reaches_the_published_optimum(solver):
+    r = plan(b1(solver))
     assert r.success, r.message
     assert r.objective == pytest.approx(5.31958, rel=1e-6)
     np.testing.assert_allclose(r.trajectory.q[-1], [-0.4013, 1.5142, 0.5707], rtol=0, atol=1e-4)

@@ -30,7 +30,8 @@ from ..nlp.build import build_problem, make_basis
 from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
 from .attempt import Attempt, solve_attempt
-from .backends import Backend, SolverSettings, get_backend
+from .backends import Backend, SolverSettings
+from .choice import SolverChoice, choose_solver
 from .guesses import Guess, avoided_obstacles, initial_guesses
 from .recheck import dense_times
 from .refine import Refinement, refine
@@ -75,11 +76,11 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
 def _plan(scenario: Scenario, progress: Progress | None) -> PlanResult:
     t0 = time.perf_counter()
     say = progress or (lambda _msg: None)
-    backend = get_backend("slsqp")
     opts = scenario.options
     settings = SolverSettings(opts.tolerance, opts.max_iterations)
     guesses = initial_guesses(scenario)
-    starts = _solve_starts(scenario, guesses, backend, settings, say, progress)
+    starts = _solve_starts(scenario, guesses, settings, say, progress)
+    backend = starts.solver.backend()
     k = pick_best(starts.attempts, opts.feasibility_tolerance)
     scale = starts.attempts[0].objective if starts.attempts[0].objective > 0 else 1.0
     refined = refine(scenario, starts.problem, starts.attempts[k], scale, backend, settings, say)
@@ -91,6 +92,7 @@ class _Starts:
     """Every start solved on one problem."""
 
     problem: TrajectoryProblem
+    solver: SolverChoice
     attempts: list[Attempt]
     labels: list[str]
     reports: list[StartReport]
@@ -99,7 +101,6 @@ class _Starts:
 def _solve_starts(
     scenario: Scenario,
     guesses: Sequence[Guess],
-    backend: Backend,
     settings: SolverSettings,
     say: Progress,
     progress: Progress | None,
@@ -116,6 +117,9 @@ def _solve_starts(
         scenario.duration,
         obstacles=avoided_obstacles(scenario),
     )
+    solver = choose_solver(opts.solver, problem)
+    say(f"solver: {solver.name} ({solver.reason})")
+    backend: Backend = solver.backend()
     base = problem.maps
     x0s = [problem.layout.basis.fit(g.t, g.q).reshape(-1) for g in guesses]
     J0s = [problem.objective_at(problem.evaluate(base.z_of(x)))[0] for x in x0s]
@@ -150,7 +154,7 @@ def _solve_starts(
             f"start {i + 1}/{len(guesses)}: J = {a.objective:.6g}, {a.iterations} "
             f"iterations, {'feasible' if ok else 'infeasible'}"
         )
-    return _Starts(problem, attempts, labels, reports)
+    return _Starts(problem, solver, attempts, labels, reports)
 
 
 #: A guess whose initial objective exceeds the lowest initial objective by this factor is not
@@ -191,6 +195,7 @@ def _result(
         "iterations": iterations,
         "start": winner,
         "refinements": refined.rounds,
+        "solver": starts.solver.name,
         "armplan_version": _version(),
     }
     return PlanResult(
@@ -211,6 +216,8 @@ def _result(
         nodes=layout.M,
         counts=problem.counts(),
         notes=notes,
+        solver=starts.solver.name,
+        solver_reason=starts.solver.reason,
     )
 
 

@@ -79,30 +79,45 @@ def refine(
     progress: Callable[[str], None] | None = None,
 ) -> Refinement:
     """Refine ``best``, the winning attempt on ``problem``, up to ``options.refinements``
-    rounds, while it stays feasible at its nodes and some check fails between them."""
+    rounds, while some check fails between its nodes. A round whose solve ends infeasible at
+    its nodes (the new nodes moved the optimum) is followed by a solve from where it ended,
+    on the same nodes, for as long as each such solve lowers the worst violation."""
     opts = scenario.options
+    tol = opts.feasibility_tolerance
     say = progress or (lambda _msg: None)
     checks = dense_checks(scenario, problem, best.x)
     extra: set[float] = set()
     rounds = iterations = evaluations = 0
-    while rounds < opts.refinements and best.feasible(opts.feasibility_tolerance):
-        new_times = _failing_times(scenario, checks) - extra
-        if not new_times:
+    while rounds < opts.refinements:
+        if best.feasible(tol):
+            new_times = _failing_times(scenario, checks) - extra
+            if not new_times:
+                break
+            extra |= new_times
+            problem = build_problem(
+                scenario.arm,
+                scenario.task,
+                opts,
+                scenario.duration,
+                extra_times=sorted(extra),
+                obstacles=avoided_obstacles(scenario),
+            )
+            problem.objective_scale = objective_scale
+            what = f"{len(extra)} check points added"
+        elif rounds == 0:
             break
-        extra |= new_times
+        else:
+            what = "solved again from its infeasible end"
         rounds += 1
-        problem = build_problem(
-            scenario.arm,
-            scenario.task,
-            opts,
-            scenario.duration,
-            extra_times=sorted(extra),
-            obstacles=avoided_obstacles(scenario),
+        before = best.max_violation
+        after = solve_attempt(
+            problem, best.x, base=problem.maps, backend=backend, settings=settings
         )
-        problem.objective_scale = objective_scale
-        best = solve_attempt(problem, best.x, base=problem.maps, backend=backend, settings=settings)
-        iterations += best.iterations
-        evaluations += best.evaluations
+        iterations += after.iterations
+        evaluations += after.evaluations
+        if not best.feasible(tol) and not after.max_violation < before:
+            break
+        best = after
         checks = dense_checks(scenario, problem, best.x)
-        say(f"refinement {rounds}: {len(extra)} check points added, J = {best.objective:.6g}")
+        say(f"refinement {rounds}: {what}, J = {best.objective:.6g}")
     return Refinement(best, problem, checks, rounds, iterations, evaluations)

@@ -45,6 +45,7 @@ class PlanResult:
         refinements: rounds that added check points; nodes: samples plus check points.
         counts: variables and constraint rows of the final problem.
         notes: remarks that are not failures (obstacles ignored on request, ...).
+        solver: the backend that solved it; solver_reason: why it was chosen.
     """
 
     success: bool
@@ -64,6 +65,8 @@ class PlanResult:
     nodes: int = 0
     counts: dict[str, int] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    solver: str = "slsqp"
+    solver_reason: str = ""
 
     def check(self, name: str) -> Check | None:
         """The dense check called ``name``, if any."""

@@ -16,17 +16,29 @@ from typing import Any, Literal
 from ..errors import ScenarioError
 from ..ranges import LIMITS
 
-__all__ = ["BASES", "CHOICES", "FLAGS", "INTEGERS", "NUMBERS", "OBJECTIVES", "PlannerOptions"]
+__all__ = [
+    "BASES",
+    "CHOICES",
+    "FLAGS",
+    "INTEGERS",
+    "NUMBERS",
+    "OBJECTIVES",
+    "SOLVERS",
+    "PlannerOptions",
+]
 
 OBJECTIVES = ("power", "energy", "torque")
 BASES = ("quintic", "bspline")
 QUADRATURES = ("trapezoid", "simpson")
+#: ``auto`` and the backends of :data:`planner.solve.backends.BACKENDS`.
+SOLVERS = ("auto", "slsqp")
 
 #: Fields with a fixed set of values.
 CHOICES: dict[str, tuple[str, ...]] = {
     "objective": OBJECTIVES,
     "basis": BASES,
     "quadrature": QUADRATURES,
+    "solver": SOLVERS,
 }
 #: Integer fields: (least, largest allowed or None).
 INTEGERS: dict[str, tuple[int, int | None]] = {
@@ -78,6 +90,8 @@ class PlannerOptions:
             the samples (10 to 1000).
         refinements: rounds of adding check points where the dense grid finds a violation
             between samples, then solving again (0 to 50).
+        solver: the backend (:data:`SOLVERS`); ``auto`` picks one by the problem's shape
+            (:func:`planner.solve.choice.choose_solver`).
     """
 
     objective: Literal["power", "energy", "torque"] = "power"
@@ -96,6 +110,7 @@ class PlannerOptions:
     feasibility_tolerance: float = 1e-8
     dense_factor: int = 10
     refinements: int = 4
+    solver: str = "auto"
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -101,4 +101,3 @@ class TorqueBounds(Constraint):
         values = sgn * (self._bound - tau) / self._scale
         jac = -(sgn / self._scale)[:, None] * dtau[m, j]
         return values, jac
-

@@ -14,6 +14,7 @@ __all__ = [
     "Monitor",
     "NlpFunctions",
     "SolverSettings",
+    "available",
     "get_backend",
 ]
 
@@ -27,3 +28,8 @@ def get_backend(name: str) -> Backend:
         return BACKENDS[name]()
     except KeyError:
         raise ValueError(f"unknown solver {name!r}; known: {', '.join(BACKENDS)}") from None
+
+
+def available(name: str) -> str:
+    """Why the backend ``name`` cannot run here ("" when it can)."""
+    return BACKENDS[name].missing()

@@ -81,6 +81,11 @@ class Backend(ABC):
     #: The name a scenario uses for it.
     name: str
 
+    @classmethod
+    def missing(cls) -> str:
+        """Why this backend cannot run here, naming what to install ("" when it can)."""
+        return ""
+
     @abstractmethod
     def solve(
         self,

@@ -1,0 +1,56 @@
+"""Which backend solves a plan, and why: ``planner.solver`` names one, or ``auto`` picks by
+the problem's shape.
+
+``auto`` picks SLSQP (:mod:`.backends.slsqp`): a dense active-set SQP whose cost per
+iteration grows with variables x rows, measured fastest on every task class of the benchmark
+suite (``benchmarks/suite.py``) and every shipped scenario (README, "Solver backends").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import PlanError
+from ..nlp.problem import TrajectoryProblem
+from .backends import BACKENDS, Backend, available
+
+__all__ = ["SolverChoice", "choose_solver"]
+
+
+@dataclass(frozen=True)
+class SolverChoice:
+    """The backend of a plan.
+
+    Attributes:
+        name: the backend's name (a key of :data:`~.backends.BACKENDS`).
+        reason: why it was chosen, in words (shown by ``armplan plan``).
+    """
+
+    name: str
+    reason: str
+
+    def backend(self) -> Backend:
+        """A new instance of the chosen backend."""
+        return BACKENDS[self.name]()
+
+
+def choose_solver(requested: str, problem: TrajectoryProblem) -> SolverChoice:
+    """The backend for ``problem`` given ``planner.solver = requested``.
+
+    Raises:
+        PlanError: the requested backend's library is not installed (the message says how to
+            install it).
+    """
+    counts = problem.counts()
+    shape = (
+        f"{counts['free variables']} free variables, "
+        f"{counts['equality rows'] + counts['inequality rows']} constraint rows"
+    )
+    if requested != "auto":
+        missing = available(requested)
+        if missing:
+            raise PlanError(f"planner.solver = {requested!r} cannot be used: {missing}")
+        return SolverChoice(requested, f"planner.solver = {requested!r} ({shape})")
+    return SolverChoice(
+        "slsqp", f"auto: dense SQP, fastest measured at every problem size ({shape})"
+    )
