@@ -52,24 +52,29 @@ def _version() -> str:
         return "unknown"
 
 
-def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
+def plan(
+    scenario: Scenario, progress: Progress | None = None, *, solver: str = "slsqp"
+) -> PlanResult:
     """Plan ``scenario``: the best feasible trajectory over every initial guess.
 
     Args:
         scenario: the problem.
         progress: called with a short line as each start and refinement finishes, and
             during every solve at most every 0.1 s (iteration, objective, worst violation).
+        solver: the backend's name (:data:`~.backends.BACKENDS`).
 
     Returns:
         A :class:`PlanResult`; ``success`` is False when no feasible plan was found (the
         message names the violated constraint and by how much).
 
     Raises:
-        PlanError: when no attempt can be made (no initial guess exists).
+        PlanError: when no attempt can be made (no initial guess exists, or the solver's
+            library is not installed).
+        ValueError: an unknown solver.
     """
     t0 = time.perf_counter()
     say = progress or (lambda _msg: None)
-    backend = get_backend("slsqp")
+    backend = get_backend(solver)
     opts = scenario.options
     settings = SolverSettings(opts.tolerance, opts.max_iterations)
     guesses = initial_guesses(scenario)

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 from .base import Backend, BackendResult, Monitor, NlpFunctions, SolverSettings
+from .ipopt import IpoptBackend
 from .slsqp import SlsqpBackend
 
 __all__ = [
@@ -18,7 +19,10 @@ __all__ = [
 ]
 
 #: Backends by the name a scenario gives them.
-BACKENDS: dict[str, type[Backend]] = {SlsqpBackend.name: SlsqpBackend}
+BACKENDS: dict[str, type[Backend]] = {
+    SlsqpBackend.name: SlsqpBackend,
+    IpoptBackend.name: IpoptBackend,
+}
 
 
 def get_backend(name: str) -> Backend:

@@ -38,12 +38,17 @@ class NlpFunctions:
         objective: z -> (J, dJ/dz (nz,)), J scaled to order one.
         equalities: z -> (c (R_eq,), dc/dz (R_eq, nz)); the rows must be 0.
         inequalities: z -> (g (R_in,), dg/dz (R_in, nz)); the rows must be >= 0.
+        hessian: (z, sigma, lam_eq (R_eq,), lam_in (R_in,)) -> (nz, nz) the Hessian of the
+            Lagrangian ``sigma J + lam_eq . c + lam_in . g`` (the weighted sum of the
+            Hessians, whatever the signs), or None when the NLP gives none; it may be an
+            approximation (see the NLP's own documentation for which parts are exact).
     """
 
     size: int
     objective: Callable[[Array], tuple[float, Array]]
     equalities: Callable[[Array], tuple[Array, Array]]
     inequalities: Callable[[Array], tuple[Array, Array]]
+    hessian: Callable[[Array, float, Array, Array], Array] | None = None
 
 
 @dataclass(frozen=True)
