@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from ..errors import PlanError
 from ..nlp.constraints.base import Violation
+from ..nlp.curvature import lagrangian_hessian
 from ..nlp.layout import VariableMap
 from ..nlp.problem import TrajectoryProblem
 from .backends import Backend, BackendResult, Monitor, NlpFunctions, SolverSettings
@@ -116,5 +117,11 @@ def _run_backend(
         raise PlanError(
             f"the plan has {n_eq} equality constraints but only {problem.nz} free variables"
         )
-    nlp = NlpFunctions(problem.nz, problem.objective, problem.equalities, problem.inequalities)
+    nlp = NlpFunctions(
+        problem.nz,
+        problem.objective,
+        problem.equalities,
+        problem.inequalities,
+        lagrangian_hessian(problem),
+    )
     return backend.solve(nlp, y0, settings, monitor)
