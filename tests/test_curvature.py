@@ -18,7 +18,11 @@ import pytest
 from support import central_jacobian
 from test_gradients import CASES, assert_close, problem_for
 
-from planner.nlp.curvature import lagrangian_hessian
+from planner.nlp import constraints as constraint_modules
+from planner.nlp.constraints.base import Constraint
+from planner.nlp.constraints.clearance import Clearance
+from planner.nlp.constraints.corridor import SegmentCorridor, SegmentHeading
+from planner.nlp.curvature import APPROXIMATE, COVERED, lagrangian_hessian
 
 H = 1e-6
 
@@ -84,3 +88,67 @@ def test_unknown_objective_mode_is_refused():
     prob, _ = problem_for(3, "quintic", "power", "tip", np.random.default_rng(0))
     with pytest.raises(ValueError, match="gauss-newton"):
         lagrangian_hessian(prob, "newton")
+
+
+def block_parts(prob, z, block, rng):
+    """(sigma, lam_eq, lam_in) with random multipliers on ``block``'s rows only."""
+    ne, ni = len(prob.equalities(z)[0]), len(prob.inequalities(z)[0])
+    lam_eq, lam_in = np.zeros(ne), np.zeros(ni)
+    k = 0
+    for c in prob.constraints:
+        if c.kind != block.kind or c.linear:
+            continue
+        r = len(c.rows.node)
+        if c is block:
+            (lam_eq if c.kind == "eq" else lam_in)[k : k + r] = rng.normal(size=r)
+        k += r
+    return 0.0, lam_eq, lam_in
+
+
+@pytest.mark.parametrize("n", [2, 3, 5])
+def test_segment_corridor_and_heading_curvature_in_every_regime(n):
+    """A polyline's segment-assigned rows (:mod:`planner.nlp.constraints.corridor`), each
+    block alone, at a point where the nodes' feet fall inside their segments, before a
+    segment's start and past its end (clipped: the foot is the end point), and at the
+    corner node (the foot is the corner): the Hessian against central differences of the
+    block's exact Jacobian, weighted by the multipliers."""
+    rng = np.random.default_rng(zlib.crc32(repr(("segment", n)).encode()))
+    prob, z = problem_for(n, "bspline", "power", "polyline", rng)
+    corridor = next(c for c in prob.constraints if isinstance(c, SegmentCorridor))
+    heading = next(c for c in prob.constraints if isinstance(c, SegmentHeading))
+    ev = prob.evaluate(z)
+    d = corridor.b - corridor.a
+    dd = np.sum(d * d, axis=1)
+    u = np.sum((ev.tip - corridor.a) * d, axis=1) / np.where(dd > 0, dd, 1.0)
+    free = ~corridor.is_corner
+    free[0] = False  # the start is held by q_start (no free variable moves it)
+    assert corridor.is_corner.any()
+    assert np.any(free & (u > 0) & (u < 1)), u
+    assert np.any(free & ((u < 0) | (u > 1))), u
+    # Clear of the kinks at u = 0 and 1, where the squared distance is only C1.
+    assert np.min(np.abs(np.r_[u[free], u[free] - 1.0])) > 1e-3, u
+    hessian = lagrangian_hessian(prob, "exact")
+    for block in (corridor, heading):
+        sigma, lam_eq, lam_in = block_parts(prob, z, block, rng)
+        analytic = hessian(z, sigma, lam_eq, lam_in)
+        np.testing.assert_array_equal(analytic, analytic.T)
+        assert np.abs(analytic).max() > 0
+        numeric = central_jacobian(lagrangian_gradient(prob, sigma, lam_eq, lam_in), z, H)
+        assert_close(analytic, numeric, block.name)
+
+
+def test_every_nonlinear_constraint_is_covered_or_documented():
+    """Each nonlinear constraint class of :mod:`planner.nlp.constraints` has its curvature
+    in the Lagrangian Hessian or is named as left out (linearised)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    classes = set()
+    for info in pkgutil.iter_modules(constraint_modules.__path__):
+        module = importlib.import_module(f"{constraint_modules.__name__}.{info.name}")
+        for _, cls in inspect.getmembers(module, inspect.isclass):
+            if issubclass(cls, Constraint) and not inspect.isabstract(cls) and not cls.linear:
+                classes.add(cls)
+    assert classes == set(COVERED) | set(APPROXIMATE)
+    assert set(APPROXIMATE) == {Clearance}

@@ -23,11 +23,20 @@ Constraints, exact for:
   curvature vector, K' its arc-length derivative and s(p) the nearest arc length,
   ``d2/dp0 dp0 = -K ds' - ds K' + (u . K') ds ds' + (u . K) d2s`` and ``d2/dp1 dp0 = K ds'``
   (zero on straight segments);
+* a polyline's segment-assigned corridor (:class:`SegmentCorridor`): ``1 - |e|^2 / tol^2``
+  with e = tip - f, f the nearest point of the node's own segment: ``d2 |e|^2 / dp2 =
+  2 (I - t t')`` where f is inside the segment, ``2 I`` where it is clipped to an end and at
+  a corner node (f the corner itself);
+* a polyline's forward steps (:class:`SegmentHeading`): ``(tip_{m+1} - tip_m) . t_m / h``
+  with the segment's tangent fixed, linear in the tips: only the tips' own curvature;
 * torque limits (:class:`TorqueBounds`): rows affine in tau, so ``-sum w sgn / scale d2tau``.
 
-Linear blocks have none. Any other nonlinear block is left out, today only obstacle
-clearance (:class:`Clearance`): its rows are a minimum over segment pairs, piecewise smooth
-with kinks, and a solver given this Hessian sees them linearised.
+These are :data:`COVERED`. Linear blocks have none. The one nonlinear block left out
+(:data:`APPROXIMATE`) is obstacle clearance (:class:`Clearance`): each row is a minimum over
+six hull segments and many obstacle pieces of a signed segment distance whose formula
+changes with the case (end point to end point, end point to edge, crossing, inside), so its
+second derivatives would need each case's curvature chained through two nodes' joint
+positions. A solver given this Hessian sees the clearance rows linearised.
 """
 
 from __future__ import annotations
@@ -42,15 +51,29 @@ from ..model.dynamics_hessian import weighted_torque_hessian
 from ..model.kinematics import joint_positions
 from ..world.paths import ArcPath, PolylinePath, TipPath
 from .constraints.boundary import TipPosition
+from .constraints.clearance import Clearance
+from .constraints.corridor import SegmentCorridor, SegmentHeading
 from .constraints.limits import TorqueBounds
 from .constraints.path import PathDeviation, PathHeading
 from .evaluation import Evaluation
 from .objectives import EnergyObjective, PowerObjective, TorqueObjective
 from .problem import TrajectoryProblem
 
-__all__ = ["LagrangianHessian", "lagrangian_hessian", "tip_hessian"]
+__all__ = ["APPROXIMATE", "COVERED", "LagrangianHessian", "lagrangian_hessian", "tip_hessian"]
 
 Array = NDArray[np.float64]
+
+#: Nonlinear constraint blocks whose curvature the Hessian holds exactly.
+COVERED: tuple[type, ...] = (
+    TipPosition,
+    PathDeviation,
+    PathHeading,
+    SegmentCorridor,
+    SegmentHeading,
+    TorqueBounds,
+)
+#: Nonlinear blocks left out of the Hessian (a solver sees them linearised).
+APPROXIMATE: tuple[type, ...] = (Clearance,)
 
 #: (z, sigma, lam_eq, lam_in) -> (nz, nz).
 LagrangianHessian = Callable[[Array, float, Array, Array], Array]
@@ -158,6 +181,15 @@ def _constraint(c: object, ev: Evaluation, w: Array, node: Array, lam_tau: Array
         _deviation(c, ev, w, node)
     elif isinstance(c, PathHeading):
         _heading(c, ev, w, node, H)
+    elif isinstance(c, SegmentCorridor):
+        _segment_corridor(c, ev, w, node)
+    elif isinstance(c, SegmentHeading):
+        # rows (tip_{m+1} - tip_m) . t_m / h, linear in the tips
+        W = np.zeros((len(ev.q), 2))
+        wt = (w / c.h)[:, None] * c.tangent
+        W[1:] += wt
+        W[:-1] -= wt
+        node[:, 0, :, 0, :] += tip_hessian(_joints(ev), W)
     elif isinstance(c, TorqueBounds):
         # rows sgn (bound - tau[m, j]) / scale
         np.add.at(lam_tau, (c._node, c._joint), -w * c._sign / c._scale)
@@ -174,6 +206,22 @@ def _deviation(c: PathDeviation, ev: Evaluation, w: Array, node: Array) -> None:
     e = ev.tip - foot
     k = -2.0 * w / c.tol**2  # rows 1 - |e|^2 / tol^2; d2|e|^2 = 2 Hp
     Hp = _foot_complement(c.path, ev.tip, sigma, ds_dp)
+    J = ev.tip_jac
+    node[:, 0, :, 0, :] += k[:, None, None] * np.einsum("mcn,mcd,mdk->mnk", J, Hp, J)
+    node[:, 0, :, 0, :] += tip_hessian(_joints(ev), k[:, None] * e)
+
+
+def _segment_corridor(c: SegmentCorridor, ev: Evaluation, w: Array, node: Array) -> None:
+    e = ev.tip - c.feet(ev.tip)
+    k = -2.0 * w / c.tol**2  # rows 1 - |e|^2 / tol^2; d2|e|^2 = 2 Hp
+    d = c.b - c.a
+    dd = np.sum(d * d, axis=1)
+    u = np.sum((ev.tip - c.a) * d, axis=1) / np.where(dd > 0, dd, 1.0)
+    # I - d foot / d tip: I - t t' where the foot is inside the segment, I at its ends and
+    # at a corner node (whose segment is the corner point).
+    inside = (dd > 0) & (u > 0.0) & (u < 1.0)
+    t = d / np.sqrt(np.where(dd > 0, dd, 1.0))[:, None]
+    Hp = np.eye(2) - np.where(inside[:, None, None], np.einsum("mc,md->mcd", t, t), 0.0)
     J = ev.tip_jac
     node[:, 0, :, 0, :] += k[:, None, None] * np.einsum("mcn,mcd,mdk->mnk", J, Hp, J)
     node[:, 0, :, 0, :] += tip_hessian(_joints(ev), k[:, None] * e)

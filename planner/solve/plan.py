@@ -74,10 +74,10 @@ def plan(
         ValueError: an unknown solver.
     """
     with one_blas_thread():
-        return _plan(scenario, progress)
+        return _plan(scenario, progress, solver)
 
 
-def _plan(scenario: Scenario, progress: Progress | None) -> PlanResult:
+def _plan(scenario: Scenario, progress: Progress | None, solver: str) -> PlanResult:
     t0 = time.perf_counter()
     say = progress or (lambda _msg: None)
     backend = get_backend(solver)
