@@ -6,8 +6,8 @@ same problem from the same guess and the same preconditioned variables, BLAS at 
     python benchmarks/backends.py [--quick] [--repeats R] [--configs LIST] [case ...]
 
 Cases: ``B1`` and ``6R16`` (:mod:`plan`'s benchmark B1 and its 6R arm among 16 obstacles),
-``polyline_5r`` (a 5R arm on a three-point polyline, 0.5 mm corridor, torque limits, free
-start), the shipped scenarios by name, or a scenario file. Per start and backend: the
+the shipped scenarios by name (``polyline_5r``: a 5R arm on a three-point polyline, 0.5 mm
+corridor, torque limits, free start), or a scenario file. Per start and backend: the
 iterations, the median wall and CPU time of R runs (the CPU time is the process's: with one
 BLAS thread it is the solve's own, and it is what a busy, shared machine distorts least), J,
 the worst scaled violation, whether the plan is feasible at the nodes (1e-8 scaled) and
@@ -31,7 +31,7 @@ from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from planner import Scenario, load_scenario, parse_scenario
+from planner import Scenario
 from planner.nlp.build import build_problem
 from planner.nlp.curvature import lagrangian_hessian
 from planner.nlp.problem import TrajectoryProblem
@@ -40,34 +40,9 @@ from planner.solve.backends.ipopt import IpoptBackend
 from planner.solve.guesses import avoided_obstacles, initial_guesses
 from planner.solve.precondition import preconditioner
 from planner.solve.recheck import plan_checks
+from validate import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-
-POLYLINE_5R = """
-name = "polyline_5r"
-duration = 3.0
-
-[arm]
-lengths = [0.30, 0.25, 0.20, 0.15, 0.10]
-masses = [2.0, 1.5, 1.0, 0.6, 0.3]
-link_radius = 0.015
-gravity = 9.81
-
-[arm.limits]
-qdd_max = [10.0, 10.0, 12.0, 15.0, 20.0]
-tau_max = [25.0, 12.0, 5.0, 2.0, 0.6]
-
-[task]
-type = "path"
-path = { type = "polyline", points = [[0.6, -0.2], [0.6, 0.2], [0.3, 0.4]] }
-
-[planner]
-objective = "power"
-basis = "bspline"
-control_points = 16
-samples = 151
-path_tolerance = 0.0005
-"""
 
 CASES = [
     "B1",
@@ -95,10 +70,8 @@ def load(name: str) -> Scenario:
         import plan as bench  # benchmarks/plan.py (imports MuJoCo for its own baseline)
 
         return bench.b1() if name == "B1" else bench.cluttered(6, 16)
-    if name == "polyline_5r":
-        return parse_scenario(POLYLINE_5R, "polyline_5r")
     path = Path(name) if name.endswith(".toml") else ROOT / "scenarios" / f"{name}.toml"
-    return load_scenario(path)
+    return load_scenario(path)  # validate's loader: MJCF arms too
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from test_reference import Q0, D, T, b1, joint_inertia, one_link
 
-from planner import PlannerOptions, PointToPointTask, Scenario, plan
+from planner import PlanarArm, PlannerOptions, PointToPointTask, Scenario, plan
 from planner.errors import PlanError
 from planner.nlp.build import make_basis
 from planner.nlp.objectives import quadrature_weights
@@ -101,6 +101,17 @@ def test_rest_acceleration_forces_minimum_jerk(hessian):
     s = r.trajectory.t / T
     np.testing.assert_allclose(
         r.trajectory.q[:, 0], Q0 + D * (10 * s**3 - 15 * s**4 + 6 * s**5), rtol=0, atol=1e-12
+    )
+
+
+def test_holding_a_pose_costs_no_power(hessian):
+    arm = PlanarArm([0.4, 0.3, 0.2], [1.0, 2.0, 1.0])
+    q0 = np.array([0.4, -0.3, 0.9])
+    r = plan(Scenario("hold", 2.0, arm, PointToPointTask(q_start=q0, q_goal=q0)), solver="ipopt")
+    assert r.success, r.message
+    assert 0.0 <= r.objective <= 1e-20
+    np.testing.assert_allclose(
+        r.trajectory.q, np.broadcast_to(q0, r.trajectory.q.shape), rtol=0, atol=1e-10
     )
 
 
