@@ -19,7 +19,8 @@ def test_the_option_lists_every_backend_and_auto():
 
 
 def test_an_unknown_solver_is_refused_by_key():
-    with pytest.raises(ScenarioError, match=r"planner.solver must be one of 'auto', 'slsqp'"):
+    allowed = r"planner.solver must be one of 'auto', 'slsqp', 'ipopt'"
+    with pytest.raises(ScenarioError, match=allowed):
         PlannerOptions(solver="newton")
 
 
@@ -39,7 +40,7 @@ def test_a_named_solver_is_used_and_the_reason_says_so(name):
     r = plan(s)
     assert r.success, r.message
     assert r.solver == name
-    assert r.solver_reason.startswith(f"planner.solver = {name!r}")
+    assert r.solver_reason.startswith("named by planner.solver")
 
 
 def test_armplan_plan_prints_the_backend_and_why(tmp_path, capsys):
@@ -47,5 +48,5 @@ def test_armplan_plan_prints_the_backend_and_why(tmp_path, capsys):
     assert main(["plan", str(SCENARIO), "-o", str(out), "--quiet"]) == 0
     text = capsys.readouterr().out
     row = next(line for line in text.splitlines() if line.strip().startswith("solver"))
-    assert "auto" in row and "free variables" in row
+    assert row.split()[1:3] == ["slsqp:", "auto,"] and "free variables" in row
     assert load_trajectory(out).meta["solver"] in BACKENDS

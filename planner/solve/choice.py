@@ -1,9 +1,10 @@
 """Which backend solves a plan, and why: ``planner.solver`` names one, or ``auto`` picks by
 the problem's shape.
 
-``auto`` picks SLSQP (:mod:`.backends.slsqp`): a dense active-set SQP whose cost per
-iteration grows with variables x rows, measured fastest on every task class of the benchmark
-suite (``benchmarks/suite.py``) and every shipped scenario (README, "Solver backends").
+``auto`` picks SLSQP (:mod:`.backends.slsqp`): measured against IPOPT
+(``benchmarks/plan_backends.py``) on B1 and every shipped scenario, point to point, among
+obstacles and along paths, SLSQP was 1.8x to 22x faster and never at a higher objective
+(README, "Solver backends"). IPOPT is there to be named.
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ def choose_solver(requested: str, problem: TrajectoryProblem) -> SolverChoice:
         missing = available(requested)
         if missing:
             raise PlanError(f"planner.solver = {requested!r} cannot be used: {missing}")
-        return SolverChoice(requested, f"planner.solver = {requested!r} ({shape})")
+        return SolverChoice(requested, f"named by planner.solver ({shape})")
     return SolverChoice(
-        "slsqp", f"auto: dense SQP, fastest measured at every problem size ({shape})"
+        "slsqp", f"auto, the fastest backend measured on every task class ({shape})"
     )

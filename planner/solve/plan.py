@@ -61,13 +61,15 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
         scenario: the problem.
         progress: called with a short line as each start and refinement finishes, and
             during every solve at most every 0.1 s (iteration, objective, worst violation).
+            The backend is ``scenario.options.solver`` (:mod:`.choice`).
 
     Returns:
         A :class:`PlanResult`; ``success`` is False when no feasible plan was found (the
         message names the violated constraint and by how much).
 
     Raises:
-        PlanError: when no attempt can be made (no initial guess exists).
+        PlanError: when no attempt can be made (no initial guess exists, or the named
+            solver's library is not installed).
     """
     with one_blas_thread():
         return _plan(scenario, progress)

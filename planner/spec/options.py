@@ -31,7 +31,7 @@ OBJECTIVES = ("power", "energy", "torque")
 BASES = ("quintic", "bspline")
 QUADRATURES = ("trapezoid", "simpson")
 #: ``auto`` and the backends of :data:`planner.solve.backends.BACKENDS`.
-SOLVERS = ("auto", "slsqp")
+SOLVERS = ("auto", "slsqp", "ipopt")
 
 #: Fields with a fixed set of values.
 CHOICES: dict[str, tuple[str, ...]] = {
