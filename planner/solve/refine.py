@@ -2,8 +2,12 @@
 times become extra constraint nodes and the problem is solved again from the current plan.
 
 A violation between samples usually sits on a stretch where the constraint is active (a link
-sliding along an obstacle, the tip along the corridor's edge), so the dense points around
-each worst point are added, not the point alone.
+sliding along an obstacle, the tip along the corridor's edge), so the dense points either
+side of each worst point are added with it. Not more: rows at nearly the same time are nearly
+parallel, and a block of them makes the active set degenerate, which SLSQP handles badly
+(with five points either side, the re-solve of a plan 2 um outside an arc's corridor
+wandered to an objective a thousand times higher; with one, it converged in a few
+iterations).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ __all__ = ["Refinement", "dense_checks", "refine"]
 Array = NDArray[np.float64]
 
 #: Dense-grid steps either side of a failing time that become nodes with it.
-AROUND = 5
+AROUND = 1
 
 
 @dataclass(frozen=True)
