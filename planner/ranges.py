@@ -64,6 +64,8 @@ LIMITS: dict[str, Range] = {
     "obstacles.count": Range(0, 100),
     "obstacles.vertices": Range(3, 1000),
     "obstacles.pieces": Range(0, 256),
+    # Every piece is padded to the largest piece's vertex count in the distance arrays.
+    "obstacles.piece_slots": Range(0, 4096),
     "planner.dense_points": Range(2, 200_001),
 }
 

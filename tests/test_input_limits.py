@@ -8,6 +8,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+import tracemalloc
 import warnings
 
 import numpy as np
@@ -116,6 +117,38 @@ def test_a_star_obstacle_of_many_pieces_is_refused_naming_it():
     with pytest.raises(ScenarioError, match=r"convex pieces; at most 256 are supported"):
         parse_scenario(toml_dumps(with_(GOOD, "obstacles", [{"vertices": star, "name": "star"}])))
     assert time.perf_counter() - t0 < 5.0
+
+
+def _star(points: int) -> list[list[float]]:
+    ang = np.linspace(0, 2 * np.pi, points, endpoint=False)
+    r = 0.05 + 0.03 * (np.arange(points) % 2)
+    return np.c_[0.6 + r * np.cos(ang), 0.6 + r * np.sin(ang)].tolist()
+
+
+def test_a_refused_star_is_refused_before_its_pieces_are_built():
+    """1000 vertices make 501 pieces, one of 500 vertices: padded to it they would take a
+    gigabyte; the refusal comes first, within 200 MiB of Python allocations."""
+    data = with_(GOOD, "obstacles", [{"vertices": _star(1000), "name": "star"}])
+    text = toml_dumps(data)
+    tracemalloc.start()
+    try:
+        with pytest.raises(ScenarioError, match=r"501 convex pieces; at most 256"):
+            parse_scenario(text)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 200 * 2**20
+
+
+def test_pieces_times_their_largest_vertex_count_is_bounded():
+    """A 500-point star: 251 pieces (within 256), one of 250 vertices: 62750 slots."""
+    data = with_(GOOD, "obstacles", [{"vertices": _star(500), "name": "star"}])
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(toml_dumps(data))
+    assert str(info.value) == (
+        "obstacles split into 251 convex pieces of up to 250 vertices (star), 62750 vertex "
+        "slots in the distance arrays; at most 4096 are supported (simplify the outline of star)"
+    )
 
 
 def test_every_range_is_documented_with_its_numbers():

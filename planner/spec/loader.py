@@ -37,7 +37,7 @@ from .admissible import (
     check_start_on_path,
 )
 from .options import PlannerOptions
-from .scenario import Scenario
+from .scenario import Scenario, check_obstacle_sizes
 from .task import PathTask, PointToPointTask, Task
 from .toml_table import Table, points_value, shown
 
@@ -107,6 +107,8 @@ def parse_scenario(
     task = _task(top.table("task", _TASK, required=True), arm, options)  # type: ignore[arg-type]
     raw_obstacles = top.raw("obstacles")
     obstacles = () if raw_obstacles is None else parse_obstacles(raw_obstacles)
+    # Sizes first: the start's clearance check builds every convex piece.
+    check_obstacle_sizes(obstacles)
     if obstacles and options.avoid_obstacles:
         check_clear(arm, task, options, ObstacleSet(obstacles))
     return Scenario(

@@ -25,8 +25,9 @@ MAX_STEM = 100
 
 
 def file_stem(name: str) -> str:
-    """The file stem of the outputs of a scenario called ``name``: every character that is
-    not an ASCII letter, digit, ``.``, ``_`` or ``-`` (path separators, spaces, accents,
+    """The file stem of the outputs of a scenario called ``name``: accented letters lose their
+    accents (Unicode NFKD), other non-ASCII characters are dropped, every remaining character
+    that is not an ASCII letter, digit, ``.``, ``_`` or ``-`` (path separators, spaces,
     control characters) becomes ``_``, runs of ``_`` collapse, leading dots, dashes and
     underscores go (no hidden files, no option-like names, no ``..``), and the stem is cut to
     :data:`MAX_STEM` characters. Outputs then always land inside the folder asked for.
@@ -79,7 +80,7 @@ class Scenario:
                     f"task.{key} must have {n} entries (one per joint), got {len(v)}"
                 )
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
-        _check_obstacle_sizes(self.obstacles)
+        check_obstacle_sizes(self.obstacles)
         check_budget(self.arm.n, self.options, len(self.obstacles))
 
     @property
@@ -104,7 +105,13 @@ def _check_name(name: object) -> None:
     file_stem(name)
 
 
-def _check_obstacle_sizes(obstacles: tuple[Obstacle, ...]) -> None:
+def check_obstacle_sizes(obstacles: tuple[Obstacle, ...]) -> None:
+    """Refuse more obstacles, or more convex pieces in all, than the documented maxima
+    (:data:`~planner.ranges.LIMITS`), naming the obstacle with the most pieces.
+
+    Raises:
+        ScenarioError: over a maximum.
+    """
     count, pieces = LIMITS["obstacles.count"], LIMITS["obstacles.pieces"]
     if len(obstacles) > count.high:
         raise ScenarioError(
@@ -116,4 +123,14 @@ def _check_obstacle_sizes(obstacles: tuple[Obstacle, ...]) -> None:
         raise ScenarioError(
             f"obstacles split into {total} convex pieces; at most {pieces.high:g} are supported "
             f"({worst.name} alone has {len(worst.pieces)}: simplify its outline)"
+        )
+    sizes = [(len(p), o.name) for o in obstacles for p in o.pieces]
+    slots = total * max(sizes, default=(0, ""))[0]
+    most = LIMITS["obstacles.piece_slots"].high
+    if slots > most:
+        largest, name = max(sizes)
+        raise ScenarioError(
+            f"obstacles split into {total} convex pieces of up to {largest} vertices ({name}), "
+            f"{slots} vertex slots in the distance arrays; at most {most:g} are supported "
+            f"(simplify the outline of {name})"
         )

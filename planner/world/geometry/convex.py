@@ -130,7 +130,11 @@ class ConvexPieces:
             0.0,
         )
         offsets = np.sum(normals * V, axis=2)
-        lowest = np.min(np.einsum("pkc,pjc->pkj", normals, V), axis=2)
+        # Per piece, its own vertices only: (K_p, K_p) each, not (P, K, K) padded to the
+        # largest piece (a 500-gon among 500 triangles would take a gigabyte).
+        lowest = np.zeros((P, K))
+        for j, (_, p) in enumerate(flat):
+            lowest[j] = np.min(np.einsum("kc,jc->kj", normals[j], V[j, : len(p)]), axis=1)
         return cls(
             V, W, valid, normals, offsets, lowest, np.array([i for i, _ in flat], dtype=np.int64)
         )
