@@ -27,7 +27,6 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import BSpline
 
 __all__ = ["DEGREE", "BasisMatrices", "TrajectoryBasis"]
 
@@ -47,6 +46,9 @@ def _knots(K: int) -> Array:
 
 @lru_cache(maxsize=32)
 def _matrices(kind: str, duration: float, K: int, times: bytes) -> BasisMatrices:
+    # Imported here: scipy.interpolate costs ~0.3 s to import and only B-splines need it.
+    from scipy.interpolate import BSpline
+
     t = np.frombuffer(times, dtype=float)
     spl = BSpline(_knots(K), np.eye(K), DEGREE, extrapolate=True)
     s = t / duration
