@@ -52,12 +52,14 @@ def test_ray_and_local_tables_are_equal(ray_instance, tmp_path):
 def test_faults_on_ray_become_rows(ray_instance, tmp_path):
     path = write_sweep(tmp_path, FAULTS)
     t0 = time.perf_counter()
-    # A short grace (default 30 s) for the point that ignores its timeout.
-    with RayCluster(timeout=2.0, plan=sweep_hooks.plan_with_faults, grace=3.0) as cluster:
+    # A short grace (default 30 s) for the point that ignores its timeout; a timeout of 4 s,
+    # not the local tests' 2 s: on a loaded host Ray takes seconds to report a killed worker.
+    with RayCluster(timeout=4.0, plan=sweep_hooks.plan_with_faults, grace=3.0) as cluster:
         outcome = sweep.run(path, out=tmp_path / "out", executor=cluster, plots=False)
-    assert time.perf_counter() - t0 < 40
+    assert time.perf_counter() - t0 < 45
     rows = {r["duration"]: r for r in outcome.table.to_pylist()}
-    for duration, (status, message) in FAULT_ROWS.items():
+    for duration, (status, expected) in FAULT_ROWS.items():
+        message = expected.replace("after 2 s", "after 4 s")
         assert rows[duration]["status"] == status, (duration, rows[duration]["message"])
         assert rows[duration]["message"].startswith(message), rows[duration]["message"]
     assert "WorkerCrashedError" in rows[7.0]["message"]

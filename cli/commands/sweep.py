@@ -75,7 +75,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"stop a point after SEC seconds (default {DEFAULT_TIMEOUT:g}; 0: no limit)",
     )
     parser.add_argument("--validate", action="store_true", help="also replay every plan in MuJoCo")
-    parser.add_argument("--quiet", action="store_true", help="no progress output")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
 
 def execute(args: argparse.Namespace) -> int:
