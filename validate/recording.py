@@ -29,6 +29,8 @@ import rerun.blueprint as rrb
 
 from planner import Check, PlanarArm, joint_positions
 from planner.fileio import atomic_path
+from planner.spec.task import Task
+from planner.world.obstacles import Obstacle
 
 from .render import Rendering, render_replay
 from .report import PLANNER_RECHECK, ValidationReport
@@ -64,56 +66,12 @@ def blueprint(report: ValidationReport, rendering: Rendering | None = None) -> r
     """The layout: the arm's plane (and MuJoCo's view of it beside it, when ``rendering``
     has frames) with the report under it on the left, the plots in a grid on the right,
     each framed to its data over the whole motion."""
-    sc, tr = report.scenario, report.trajectory
-    T = tr.duration
-    whole = rrb.TimeRange(
-        start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
-        end=rrb.TimeRangeBoundary.absolute(seconds=T),
-    )
-    axis_x = rrb.TimeAxis(view_range=whole)
-
-    def plot(origin: str, name: str, *data: np.ndarray) -> rrb.TimeSeriesView:
-        return rrb.TimeSeriesView(
-            origin=origin, name=name, axis_x=axis_x, axis_y=rrb.ScalarAxis(range=_range(*data))
-        )
-
-    power = tr.qd * tr.tau
-    plots = [
-        plot("/plots/q", "q [rad]", tr.q),
-        plot("/plots/qd", "qd [rad/s]", tr.qd),
-        plot("/plots/qdd", "qdd [rad/s^2]", tr.qdd),
-        plot("/plots/tau", "torque, planned (thick) and MuJoCo [N m]", tr.tau, report.tau_mujoco),
-        plot("/plots/power", "power per joint and total [W]", power, power.sum(axis=1)),
-    ]
-    if report.clearance is not None:
-        plots.append(
-            plot(
-                "/plots/clearance",
-                "clearance per link [m]",
-                report.clearance,
-                np.array([sc.options.margin]),
-            )
-        )
-    # Frame what moves and what it moves among, square, with a margin; the view's frame is
-    # the root's (y down) and the world below it is flipped to y up.
-    pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
-    pts += [o.vertices for o in sc.obstacles]
-    task = sc.task
-    if getattr(task, "path", None) is not None:
-        pts.append(task.path.samples(100))
-    elif getattr(task, "goal", None) is not None:
-        pts.append(np.asarray(task.goal)[None])
-    allp = np.vstack(pts)
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    c, half = 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 2 * sc.arm.link_radius
-    bounds = rrb.VisualBounds2D(
-        x_range=(c[0] - half, c[0] + half), y_range=(-(c[1] + half), -(c[1] - half))
-    )
+    plots = _plots(report)
     plane: rrb.Container | rrb.View = rrb.Spatial2DView(
         origin="/",
         contents=["/world/**"],
         name="arm (x right, y up) [m]",
-        visual_bounds=bounds,
+        visual_bounds=_plane_bounds(report),
     )
     shares = [2, 3]
     if rendering is not None and rendering.frames:
@@ -131,6 +89,83 @@ def blueprint(report: ValidationReport, rendering: Rendering | None = None) -> r
         ),
         rrb.TimePanel(state="collapsed"),
         collapse_panels=True,
+    )
+
+
+def _whole_motion(duration: float) -> rrb.TimeAxis:
+    """A time axis showing the motion from 0 to ``duration`` [s]."""
+    whole = rrb.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+        end=rrb.TimeRangeBoundary.absolute(seconds=duration),
+    )
+    return rrb.TimeAxis(view_range=whole)
+
+
+def _time_series(
+    origin: str, name: str, axis_x: rrb.TimeAxis, *data: np.ndarray
+) -> rrb.TimeSeriesView:
+    """A plot of the entities under ``origin``, its y axis framed to all of ``data``."""
+    return rrb.TimeSeriesView(
+        origin=origin, name=name, axis_x=axis_x, axis_y=rrb.ScalarAxis(range=_range(*data))
+    )
+
+
+def _plots(report: ValidationReport) -> list[rrb.TimeSeriesView]:
+    """The plots of ``plots/...``: q, qd, qdd, torque (planned and MuJoCo's), power per
+    joint and total, and clearance per link against the margin when there are obstacles."""
+    sc, tr = report.scenario, report.trajectory
+    axis_x = _whole_motion(tr.duration)
+    power = tr.qd * tr.tau
+    plots = [
+        _time_series("/plots/q", "q [rad]", axis_x, tr.q),
+        _time_series("/plots/qd", "qd [rad/s]", axis_x, tr.qd),
+        _time_series("/plots/qdd", "qdd [rad/s^2]", axis_x, tr.qdd),
+        _time_series(
+            "/plots/tau",
+            "torque, planned (thick) and MuJoCo [N m]",
+            axis_x,
+            tr.tau,
+            report.tau_mujoco,
+        ),
+        _time_series(
+            "/plots/power", "power per joint and total [W]", axis_x, power, power.sum(axis=1)
+        ),
+    ]
+    if report.clearance is not None:
+        plots.append(
+            _time_series(
+                "/plots/clearance",
+                "clearance per link [m]",
+                axis_x,
+                report.clearance,
+                np.array([sc.options.margin]),
+            )
+        )
+    return plots
+
+
+def _plane_points(report: ValidationReport) -> np.ndarray:
+    """(P, 2) points [m] the plane's view must show: every joint at every sample, the
+    simulated tip, the obstacles' vertices, and the path (100 samples) or the goal."""
+    sc, tr = report.scenario, report.trajectory
+    pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
+    pts += [o.vertices for o in sc.obstacles]
+    task = sc.task
+    if getattr(task, "path", None) is not None:
+        pts.append(task.path.samples(100))
+    elif getattr(task, "goal", None) is not None:
+        pts.append(np.asarray(task.goal)[None])
+    return np.vstack(pts)
+
+
+def _plane_bounds(report: ValidationReport) -> rrb.VisualBounds2D:
+    """The plane's frame: square around what moves and what it moves among, with a margin.
+    The view's frame is the root's (y down) and the world below it is flipped to y up."""
+    allp = _plane_points(report)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    c, half = 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 2 * report.scenario.arm.link_radius
+    return rrb.VisualBounds2D(
+        x_range=(c[0] - half, c[0] + half), y_range=(-(c[1] + half), -(c[1] - half))
     )
 
 
@@ -212,11 +247,26 @@ def _closed(v: np.ndarray) -> np.ndarray:
 def _log_static(
     rec: rr.RecordingStream, report: ValidationReport, rendering: Rendering | None = None
 ) -> None:
-    sc, tr, sim = report.scenario, report.trajectory, report.simulation
+    """Log what does not move: the plane's y flip, the obstacles, the path or goal, the
+    planned and simulated tip paths, and the summary."""
+    sc = report.scenario
     r = _marker_radius(sc.arm)
     # Flip y so the plane reads with y up in the 2-D view.
     rec.log("world", rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
-    for o in sc.obstacles:
+    _log_obstacles(rec, sc.obstacles, r)
+    _log_task(rec, sc.task, r)
+    _log_tip_paths(rec, report, r)
+    rec.log(
+        "summary",
+        rr.TextDocument(summary_markdown(report, rendering), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
+
+
+def _log_obstacles(rec: rr.RecordingStream, obstacles: tuple[Obstacle, ...], r: float) -> None:
+    """Log each obstacle's convex pieces (filled grey) and its outline with its name;
+    ``r`` is the marker radius [m]."""
+    for o in obstacles:
         rec.log(
             f"world/obstacles/{_entity(o.name)}",
             rr.LineStrips2D(
@@ -238,7 +288,11 @@ def _log_static(
             ),
             static=True,
         )
-    task = sc.task
+
+
+def _log_task(rec: rr.RecordingStream, task: Task, r: float) -> None:
+    """Log the task's path (400 samples) or goal, whichever it has; ``r`` is the marker
+    radius [m]."""
     if getattr(task, "path", None) is not None:
         rec.log(
             "world/path",
@@ -253,9 +307,13 @@ def _log_static(
             rr.Points2D([task.goal], colors=[(0, 160, 0)], radii=[2 * r], labels=["goal"]),
             static=True,
         )
-    td = report.dense_t
-    q, _, _ = tr.evaluate(td)
-    tip = joint_positions(sc.arm, q)[:, -1]
+
+
+def _log_tip_paths(rec: rr.RecordingStream, report: ValidationReport, r: float) -> None:
+    """Log the tip's planned path (the trajectory at the report's dense times) and its
+    simulated one; ``r`` is the marker radius [m]."""
+    q, _, _ = report.trajectory.evaluate(report.dense_t)
+    tip = joint_positions(report.scenario.arm, q)[:, -1]
     rec.log(
         "world/tip/planned",
         rr.LineStrips2D([tip], colors=[(30, 90, 200)], radii=[0.35 * r]),
@@ -263,12 +321,7 @@ def _log_static(
     )
     rec.log(
         "world/tip/simulated",
-        rr.LineStrips2D([sim.tip], colors=[(230, 120, 20)], radii=[0.2 * r]),
-        static=True,
-    )
-    rec.log(
-        "summary",
-        rr.TextDocument(summary_markdown(report, rendering), media_type=rr.MediaType.MARKDOWN),
+        rr.LineStrips2D([report.simulation.tip], colors=[(230, 120, 20)], radii=[0.2 * r]),
         static=True,
     )
 
