@@ -159,60 +159,33 @@ def _signs(model, data, links: list[Link], fail: Fail) -> tuple[Array, Array]:
     return axis, signs
 
 
-def _measure(model, data, links: list[Link], fail: Fail) -> MjcfChain:
-    n = len(links)
+def _measure(
+    model: mujoco.MjModel, data: mujoco.MjData, links: list[Link], fail: Fail
+) -> MjcfChain:
+    """The chain of ``links`` as MuJoCo places it at qpos0 (``data`` after
+    ``mj_kinematics``): its plane, joint mapping and ``[arm]`` keys; raises ``fail`` when a
+    link has no length or the chain is not planar."""
     axis, signs = _signs(model, data, links, fail)
     x, y, gravity = _plane(model, axis)
-    # Each link's vector from its joint to the next joint (or the tip), in its body's frame.
-    ends = [link_end(model, a, b) for a, b in itertools.pairwise(links)]
-    ends.append(tip_end(model, links[-1], fail))
-    v = np.array([e - model.jnt_pos[link.joint] for e, link in zip(ends, links, strict=True)])
+    v, tip_local = _link_vectors(model, links, fail)
     lengths = np.linalg.norm(v, axis=1)
     reach = float(np.sum(lengths))
-    for i, link in enumerate(links):
-        if not lengths[i] > TOLERANCE * reach:
-            raise fail(
-                f"body {name_of(model, 'body', link.bodies[0])}: the link has no length (the "
-                "next joint or the tip is on its joint)"
-            )
+    _check_lengths(model, links, lengths, reach, fail)
     rot = [np.array(data.xmat[link.bodies[0]]).reshape(3, 3) for link in links]
-    tip = np.array(data.xpos[links[-1].bodies[0]]) + rot[-1] @ ends[-1]
-    points = np.vstack([[data.xanchor[link.joint] for link in links], tip])
-    level = float(np.dot(points[0], axis))
-    for i, p in enumerate(points):
-        off = float(np.dot(p, axis)) - level
-        if abs(off) > TOLERANCE * reach:
-            what = f"joint {name_of(model, 'joint', links[i].joint)}" if i < n else "its tip"
-            first = name_of(model, "joint", links[0].joint)
-            raise fail(
-                f"body {name_of(model, 'body', links[min(i, n - 1)].bodies[0])}: {what} is "
-                f"{off:.3g} m off the plane through joint {first} perpendicular to its axis; "
-                "the chain is not planar"
-            )
-    u = np.array([R @ vi for R, vi in zip(rot, v, strict=True)]) / lengths[:, None]
-    phi = np.arctan2(u @ y, u @ x)  # absolute link angles at qpos0
-    delta = (np.diff(np.concatenate([[0.0], phi])) + np.pi) % (2 * np.pi) - np.pi
+    points = _chain_points(data, links, rot, tip_local)
+    _check_planar(model, links, points, axis, reach, fail)
     joints = [link.joint for link in links]
     qpos = np.asarray(model.jnt_qposadr[joints], dtype=np.int64)
-    offsets = delta - signs * model.qpos0[qpos]
-    props = [mass_properties(model, link, v[i], reach, fail) for i, link in enumerate(links)]
+    offsets = _angle_offsets(model, rot, v, lengths, x, y, signs, qpos)
     keys: dict[str, Any] = {
         "lengths": lengths.tolist(),
-        "masses": [float(p[0]) for p in props],
-        "com_fractions": [float(p[1]) for p in props],
-        "inertias": [float(p[2]) for p in props],
+        **_mass_keys(model, links, v, reach, fail),
         "gravity": gravity,
         "base": [float(np.dot(points[0], x)), float(np.dot(points[0], y))],
     }
-    members = {b for link in links for b in link.bodies}
-    radii = [
-        float(model.geom_size[g, 0])
-        for g in range(model.ngeom)
-        if int(model.geom_bodyid[g]) in members
-        and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
-    ]
-    if radii:
-        keys["link_radius"] = max(radii)
+    radius = _link_radius(model, links)
+    if radius is not None:
+        keys["link_radius"] = radius
     limits = joint_limits(model, links, signs, offsets)
     if limits:
         keys["limits"] = limits
@@ -228,6 +201,104 @@ def _measure(model, data, links: list[Link], fail: Fail) -> MjcfChain:
         x,
         y,
     )
+
+
+def _link_vectors(model: mujoco.MjModel, links: list[Link], fail: Fail) -> tuple[Array, Array]:
+    """(v, tip): (n, 3) each link's vector from its joint to the next joint (or the tip),
+    and (3,) the tip, each in its link's jointed body's frame [m]."""
+    ends = [link_end(model, a, b) for a, b in itertools.pairwise(links)]
+    ends.append(tip_end(model, links[-1], fail))
+    v = np.array([e - model.jnt_pos[link.joint] for e, link in zip(ends, links, strict=True)])
+    return v, ends[-1]
+
+
+def _check_lengths(
+    model: mujoco.MjModel, links: list[Link], lengths: Array, reach: float, fail: Fail
+) -> None:
+    """Refuse a link whose length (of ``lengths``, (n,) [m]) is not above ``TOLERANCE``
+    times the chain's ``reach`` [m]."""
+    for i, link in enumerate(links):
+        if not lengths[i] > TOLERANCE * reach:
+            raise fail(
+                f"body {name_of(model, 'body', link.bodies[0])}: the link has no length (the "
+                "next joint or the tip is on its joint)"
+            )
+
+
+def _chain_points(data: mujoco.MjData, links: list[Link], rot: list[Array], tip: Array) -> Array:
+    """(n + 1, 3) the joints' anchors and the tip in the world frame [m]; ``rot`` holds the
+    (3, 3) world orientation of each link's jointed body, ``tip`` is in the last one's frame."""
+    world_tip = np.array(data.xpos[links[-1].bodies[0]]) + rot[-1] @ tip
+    return np.vstack([[data.xanchor[link.joint] for link in links], world_tip])
+
+
+def _check_planar(
+    model: mujoco.MjModel,
+    links: list[Link],
+    points: Array,
+    axis: Array,
+    reach: float,
+    fail: Fail,
+) -> None:
+    """Refuse a chain whose ``points`` ((n + 1, 3) joints and tip [m]) are not all on the
+    plane through joint 1 perpendicular to ``axis``, within ``TOLERANCE`` times ``reach``."""
+    n = len(links)
+    level = float(np.dot(points[0], axis))
+    for i, p in enumerate(points):
+        off = float(np.dot(p, axis)) - level
+        if abs(off) > TOLERANCE * reach:
+            what = f"joint {name_of(model, 'joint', links[i].joint)}" if i < n else "its tip"
+            first = name_of(model, "joint", links[0].joint)
+            raise fail(
+                f"body {name_of(model, 'body', links[min(i, n - 1)].bodies[0])}: {what} is "
+                f"{off:.3g} m off the plane through joint {first} perpendicular to its axis; "
+                "the chain is not planar"
+            )
+
+
+def _angle_offsets(
+    model: mujoco.MjModel,
+    rot: list[Array],
+    v: Array,
+    lengths: Array,
+    x: Array,
+    y: Array,
+    signs: Array,
+    qpos: NDArray[np.int64],
+) -> Array:
+    """(n,) offsets [rad] such that the planner's relative angles are ``signs * qpos +
+    offsets``: the relative link angles in the plane (x, y) at qpos0, less ``signs`` times
+    qpos0. ``v`` (n, 3) are the link vectors in their bodies' frames, ``rot`` those bodies'
+    (3, 3) world orientations, ``qpos`` the joints' qpos addresses."""
+    u = np.array([R @ vi for R, vi in zip(rot, v, strict=True)]) / lengths[:, None]
+    phi = np.arctan2(u @ y, u @ x)  # absolute link angles at qpos0
+    delta = (np.diff(np.concatenate([[0.0], phi])) + np.pi) % (2 * np.pi) - np.pi
+    return delta - signs * model.qpos0[qpos]
+
+
+def _mass_keys(
+    model: mujoco.MjModel, links: list[Link], v: Array, reach: float, fail: Fail
+) -> dict[str, list[float]]:
+    """The ``masses`` [kg], ``com_fractions`` and ``inertias`` [kg m^2] keys of ``links``,
+    whose vectors are ``v`` ((n, 3) [m], in their bodies' frames)."""
+    props = [mass_properties(model, link, v[i], reach, fail) for i, link in enumerate(links)]
+    return {
+        "masses": [float(p[0]) for p in props],
+        "com_fractions": [float(p[1]) for p in props],
+        "inertias": [float(p[2]) for p in props],
+    }
+
+
+def _link_radius(model: mujoco.MjModel, links: list[Link]) -> float | None:
+    """The largest radius [m] of the capsules on the chain's bodies, None without any."""
+    members = {b for link in links for b in link.bodies}
+    radii = [
+        float(model.geom_size[g, 0])
+        for g in range(model.ngeom)
+        if int(model.geom_bodyid[g]) in members
+        and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    ]
+    return max(radii) if radii else None
 
 
 def _agree_with_mujoco(model: mujoco.MjModel, chain: MjcfChain, fail) -> None:
