@@ -195,48 +195,17 @@ def _table(raw: Any, where: str) -> dict[str, Any]:
 def parse_sweep(text: str, path: str | Path | None = None, name: str | None = None) -> SweepSpec:
     """A sweep from its TOML ``text``; ``base`` is relative to ``path``'s folder (to the
     working folder without a path)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"invalid TOML: {exc}") from None
-    for k in data:
-        if k not in _TOP:
-            hint = difflib.get_close_matches(k, _TOP, n=1)
-            did = f"; did you mean '{hint[0]}'?" if hint else ""
-            known = ", ".join(_TOP)
-            raise SweepError(f"unknown key '{k}' at the top level{did} known keys: {known}")
+    data = _top_level(text)
     file = Path(path) if path is not None else None
-    sweep_name = data.get("name", name or (file.stem if file else "sweep"))
-    if not isinstance(sweep_name, str) or not _NAME.fullmatch(sweep_name):
-        raise SweepError(
-            f"name must be 1-100 letters, digits, '_', '.' or '-' (starting with a letter or "
-            f"digit), got {sweep_name!r}"
-        )
-    mode = data.get("mode", "grid")
-    if mode not in MODES:
-        raise SweepError(f"mode must be one of {', '.join(repr(m) for m in MODES)}, got {mode!r}")
+    sweep_name = _sweep_name(data, file, name)
+    mode = _mode(data)
     samples, seed = _random_settings(data, mode)
     save = data.get("save_trajectories", False)
     if not isinstance(save, bool):
         raise SweepError(f"save_trajectories must be true or false, got {save!r}")
     base_path, base_text, base_data = _base(data, file)
-
-    axes_raw = _table(data.get("axes"), "axes") if "axes" in data else {}
-    if not axes_raw:
-        raise SweepError("axes: give at least one key to vary, e.g. [axes] duration = [1.0, 2.0]")
-    axes = tuple(
-        _axis(parse_key(k, f'axes."{k}"'), v, mode, f'axes."{k}"') for k, v in axes_raw.items()
-    )
-    if mode == "zip":
-        lengths = {a.name: len(a.values or ()) for a in axes}
-        if len(set(lengths.values())) > 1:
-            sizes = ", ".join(f'"{k}" {n}' for k, n in lengths.items())
-            raise SweepError(f"axes: in zip mode every axis needs as many values ({sizes})")
-    derived_raw = _table(data.get("derived"), "derived") if "derived" in data else {}
-    derived = tuple(
-        Derived(parse_key(k, f'derived."{k}"'), parse_expression(v, f'derived."{k}"'))
-        for k, v in derived_raw.items()
-    )
+    axes = _axes(data, mode)
+    derived = _derived(data)
     _check_overlaps(axes, derived)
     order = evaluation_order({d.name: d.expression for d in derived}, "derived")
     spec = SweepSpec(
@@ -272,6 +241,69 @@ def load_sweep(path: str | Path) -> SweepSpec:
         return parse_sweep(text, p)
     except SweepError as exc:
         raise SweepError(f"{p}: {exc}") from None
+
+
+def _top_level(text: str) -> dict[str, Any]:
+    """The sweep file's TOML ``text`` decoded, refused when invalid or with a top-level key
+    not in ``_TOP`` (naming the closest known one)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SweepError(f"invalid TOML: {exc}") from None
+    for k in data:
+        if k not in _TOP:
+            hint = difflib.get_close_matches(k, _TOP, n=1)
+            did = f"; did you mean '{hint[0]}'?" if hint else ""
+            known = ", ".join(_TOP)
+            raise SweepError(f"unknown key '{k}' at the top level{did} known keys: {known}")
+    return data
+
+
+def _sweep_name(data: dict[str, Any], file: Path | None, name: str | None) -> str:
+    """The sweep's ``name`` key, else ``name``, else the file's stem, else 'sweep'; refused
+    unless it matches ``_NAME``."""
+    sweep_name = data.get("name", name or (file.stem if file else "sweep"))
+    if not isinstance(sweep_name, str) or not _NAME.fullmatch(sweep_name):
+        raise SweepError(
+            f"name must be 1-100 letters, digits, '_', '.' or '-' (starting with a letter or "
+            f"digit), got {sweep_name!r}"
+        )
+    return sweep_name
+
+
+def _mode(data: dict[str, Any]) -> Literal["grid", "zip", "random"]:
+    """The ``mode`` key, one of ``MODES`` (default 'grid')."""
+    mode = data.get("mode", "grid")
+    if mode not in MODES:
+        raise SweepError(f"mode must be one of {', '.join(repr(m) for m in MODES)}, got {mode!r}")
+    return mode
+
+
+def _axes(data: dict[str, Any], mode: str) -> tuple[Axis, ...]:
+    """The ``[axes]`` table's axes in file order: at least one, and in zip mode all with as
+    many values."""
+    axes_raw = _table(data.get("axes"), "axes") if "axes" in data else {}
+    if not axes_raw:
+        raise SweepError("axes: give at least one key to vary, e.g. [axes] duration = [1.0, 2.0]")
+    axes = tuple(
+        _axis(parse_key(k, f'axes."{k}"'), v, mode, f'axes."{k}"') for k, v in axes_raw.items()
+    )
+    if mode == "zip":
+        lengths = {a.name: len(a.values or ()) for a in axes}
+        if len(set(lengths.values())) > 1:
+            sizes = ", ".join(f'"{k}" {n}' for k, n in lengths.items())
+            raise SweepError(f"axes: in zip mode every axis needs as many values ({sizes})")
+    return axes
+
+
+def _derived(data: dict[str, Any]) -> tuple[Derived, ...]:
+    """The ``[derived]`` table's keys and their expressions, in file order (none without
+    the table)."""
+    derived_raw = _table(data.get("derived"), "derived") if "derived" in data else {}
+    return tuple(
+        Derived(parse_key(k, f'derived."{k}"'), parse_expression(v, f'derived."{k}"'))
+        for k, v in derived_raw.items()
+    )
 
 
 def _random_settings(data: dict[str, Any], mode: str) -> tuple[int, int]:
