@@ -161,55 +161,93 @@ class RayCluster:
         lost = (errors.WorkerCrashedError, errors.NodeDiedError, errors.ObjectLostError)
         try:
             while True:
-                while len(flights) < limit:
-                    attempt = 1
-                    if retry:
-                        task, attempt = retry.popleft()
-                        batch = [task]
-                    else:
-                        batch = [] if exhausted else self._take(source)
-                    if not batch:
-                        exhausted = True
-                        break
-                    ref = self._remote.remote(batch, self.plan, self.timeout)
-                    flights[ref] = _InFlight(batch, time.perf_counter(), attempt)
+                exhausted = self._submit(source, retry, flights, limit, exhausted)
                 if not flights and exhausted and not retry:
                     return
                 now = time.perf_counter()
-                for f in list(flights.values())[: self.workers]:
-                    if f.started is None:
-                        f.started = now
-                wait_s = 1.0
-                if self.timeout is not None:
-                    ends = [
-                        f.started + self.timeout * len(f.tasks) + self.grace
-                        for f in flights.values()
-                        if f.started is not None
-                    ]
-                    wait_s = max(0.0, min([wait_s, *(e - now for e in ends)]))
+                self._assume_started(flights, now)
+                wait_s = self._wait_time(flights, now)
                 ready, _ = ray.wait(list(flights), num_returns=1, timeout=wait_s)
                 for ref in ready:
-                    f = flights.pop(ref)
-                    try:
-                        results = ray.get(ref)
-                    except errors.RayError as exc:
-                        if len(f.tasks) > 1:
-                            retry.extend((t, 1) for t in f.tasks)
-                            continue
-                        if isinstance(exc, lost) and f.attempt <= self.max_retries:
-                            retry.append((f.tasks[0], f.attempt + 1))
-                            continue
-                        wall = time.perf_counter() - (f.started or f.submitted)
-                        row = failure_row("error", _lost(exc, lost, f.attempt))
-                        yield Finished(f.tasks[0], row, wall)
-                        continue
-                    for task, (_index, row, wall) in zip(f.tasks, results, strict=True):
-                        yield Finished(task, row, wall)
+                    yield from self._collect(ray, ref, flights.pop(ref), retry, lost)
                 if self.timeout is not None:
                     yield from self._expire(flights, retry)
         finally:
             for ref in flights:
                 ray.cancel(ref, force=True)
+
+    def _submit(
+        self,
+        source: Iterator[PointTask],
+        retry: deque[tuple[PointTask, int]],
+        flights: dict[Any, _InFlight],
+        limit: int,
+        exhausted: bool,
+    ) -> bool:
+        """Submit tasks until ``limit`` are in ``flights``: points to retry first (one per
+        task, with their attempt numbers), then batches from ``source``; whether ``source``
+        is exhausted (``exhausted``: it already was)."""
+        while len(flights) < limit:
+            attempt = 1
+            if retry:
+                task, attempt = retry.popleft()
+                batch = [task]
+            else:
+                batch = [] if exhausted else self._take(source)
+            if not batch:
+                exhausted = True
+                break
+            ref = self._remote.remote(batch, self.plan, self.timeout)
+            flights[ref] = _InFlight(batch, time.perf_counter(), attempt)
+        return exhausted
+
+    def _assume_started(self, flights: dict[Any, _InFlight], now: float) -> None:
+        """Take the first ``workers`` tasks in submission order to have started by ``now``
+        (``time.perf_counter()`` [s]) if they had not."""
+        for f in list(flights.values())[: self.workers]:
+            if f.started is None:
+                f.started = now
+
+    def _wait_time(self, flights: dict[Any, _InFlight], now: float) -> float:
+        """How long to wait for a task to finish [s]: 1 s, or less if a started task's
+        deadline (its timeout per point and ``grace`` past its start) comes first."""
+        wait_s = 1.0
+        if self.timeout is not None:
+            ends = [
+                f.started + self.timeout * len(f.tasks) + self.grace
+                for f in flights.values()
+                if f.started is not None
+            ]
+            wait_s = max(0.0, min([wait_s, *(e - now for e in ends)]))
+        return wait_s
+
+    def _collect(
+        self,
+        ray: Any,
+        ref: Any,
+        f: _InFlight,
+        retry: deque[tuple[PointTask, int]],
+        lost: tuple[type[BaseException], ...],
+    ) -> Iterator[Finished]:
+        """The rows of the finished task ``ref`` (``f`` its flight, ``ray`` the module), one
+        per point; when Ray reports it failed, a batch's points go to ``retry`` one by one, a
+        point whose worker was ``lost`` goes there again while attempts remain, else it
+        becomes an error row."""
+        try:
+            results = ray.get(ref)
+        except ray.exceptions.RayError as exc:
+            if len(f.tasks) > 1:
+                retry.extend((t, 1) for t in f.tasks)
+                return
+            if isinstance(exc, lost) and f.attempt <= self.max_retries:
+                retry.append((f.tasks[0], f.attempt + 1))
+                return
+            wall = time.perf_counter() - (f.started or f.submitted)
+            row = failure_row("error", _lost(exc, lost, f.attempt))
+            yield Finished(f.tasks[0], row, wall)
+            return
+        for task, (_index, row, wall) in zip(f.tasks, results, strict=True):
+            yield Finished(task, row, wall)
 
     def _take(self, source: Iterator[PointTask]) -> list[PointTask]:
         batch = []
