@@ -168,6 +168,220 @@ def _view(ptr: ctypes._Pointer, size: int) -> Array:
     return np.ctypeslib.as_array(ptr, shape=(size,))
 
 
+def _index_arrays(
+    structure: tuple[NDArray[np.int32], NDArray[np.int32]] | None,
+) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """A sparsity pattern's (rows, cols) as contiguous int32 arrays; empty ones for None."""
+    if structure is None:
+        return np.zeros(0, np.int32), np.zeros(0, np.int32)
+    rows, cols = (np.ascontiguousarray(a, dtype=np.int32) for a in structure)
+    return rows, cols
+
+
+def _guarded(method: Callable[..., None]) -> Callable[..., bool]:
+    """An evaluation callback that records what it raised and tells IPOPT to stop.
+
+    Once anything has been raised, every later call returns False without running.
+    """
+
+    def wrapper(self: _CallbackTable, *args: object) -> bool:
+        if self.errors:
+            return False
+        try:
+            method(self, *args)
+        except BaseException as err:  # re-raised after the solve
+            self.errors.append(err)
+            return False
+        return True
+
+    return wrapper
+
+
+class _CallbackTable:
+    """The C callbacks of one solve and what they leave behind.
+
+    ``errors`` holds whatever a callback raised, ``last_iteration`` the iteration the
+    intermediate callback saw last; ``problem`` is IPOPT's handle once it exists (the
+    intermediate callback reads the current iterate through it).
+    """
+
+    def __init__(
+        self,
+        lib: ctypes.CDLL,
+        callbacks: IpoptCallbacks,
+        n: int,
+        m: int,
+        jac: tuple[NDArray[np.int32], NDArray[np.int32]],
+        hess: tuple[NDArray[np.int32], NDArray[np.int32]],
+    ) -> None:
+        self.lib, self.cb, self.n, self.m = lib, callbacks, n, m
+        self.jac, self.hess = jac, hess
+        self.errors: list[BaseException] = []
+        self.last_iteration = 0
+        self.problem: int | None = None
+        self.xbuf = np.zeros(n)
+
+    def c_functions(self) -> tuple[ctypes._CFuncPtr, ...]:
+        """The C function objects: eval_f, eval_g, eval_grad_f, eval_jac_g, eval_h (the
+        order of ``CreateIpoptProblem``) and the intermediate callback.
+
+        ctypes keeps no reference to them: the caller holds them until the solve ends.
+        """
+        return (
+            _EvalF(self.eval_f),
+            _EvalG(self.eval_g),
+            _EvalGradF(self.eval_grad_f),
+            _EvalJacG(self.eval_jac_g),
+            _EvalH(self.eval_h),
+            _Intermediate(self.intermediate),
+        )
+
+    def x_of(self, ptr: ctypes._Pointer) -> Array:
+        """A private copy of the iterate IPOPT passes."""
+        return np.array(_view(ptr, self.n))
+
+    @_guarded
+    def eval_f(self, _n, x, _new, obj, _ud):  # type: ignore[no-untyped-def]
+        obj[0] = self.cb.objective(self.x_of(x))
+
+    @_guarded
+    def eval_grad_f(self, _n, x, _new, out, _ud):  # type: ignore[no-untyped-def]
+        self.cb.gradient_into(self.x_of(x), _view(out, self.n))
+
+    @_guarded
+    def eval_g(self, _n, x, _new, _m, out, _ud):  # type: ignore[no-untyped-def]
+        self.cb.constraints_into(self.x_of(x), _view(out, self.m))
+
+    @_guarded
+    def eval_jac_g(self, _n, x, _new, _m, nele, i_row, j_col, values, _ud):  # type: ignore[no-untyped-def]
+        if not values:
+            _copy_structure(self.jac, i_row, j_col, nele)
+        else:
+            self.cb.jacobian_into(self.x_of(x), _view(values, nele))
+
+    @_guarded
+    def eval_h(self, _n, x, _new, sigma, _m, lam, _newl, nele, i_row, j_col, values, _ud):  # type: ignore[no-untyped-def]
+        if not values:
+            _copy_structure(self.hess, i_row, j_col, nele)
+        elif self.cb.hessian_into is None:
+            raise RuntimeError("IPOPT asked for a Hessian that was not given")
+        else:
+            self.cb.hessian_into(
+                self.x_of(x), float(sigma), np.array(_view(lam, self.m)), _view(values, nele)
+            )
+
+    def intermediate(self, _mode, it, *_rest):  # type: ignore[no-untyped-def]
+        """Record the iteration and ask the caller's callback whether to go on."""
+        self.last_iteration = int(it)
+        if self.errors:
+            return False
+        if self.cb.intermediate is None:
+            return True
+        try:
+            x = self.current_iterate() if self.cb.wants_iterate else None
+            return bool(self.cb.intermediate(int(it), x))
+        except BaseException as err:
+            self.errors.append(err)
+            return False
+
+    def current_iterate(self) -> Array | None:
+        """A copy of IPOPT's current x, or None if IPOPT cannot give it."""
+        xbuf = self.xbuf.ctypes.data_as(_pd)
+        got = self.lib.GetIpoptCurrentIterate(
+            self.problem, False, self.n, xbuf, None, None, self.m, None, None
+        )
+        return self.xbuf.copy() if got else None
+
+
+def _copy_structure(
+    structure: tuple[NDArray[np.int32], NDArray[np.int32]],
+    i_row: ctypes._Pointer,
+    j_col: ctypes._Pointer,
+    nele: int,
+) -> None:
+    """Fill IPOPT's row and column index buffers (nele,) with a sparsity pattern."""
+    np.copyto(np.ctypeslib.as_array(i_row, shape=(nele,)), structure[0])
+    np.copyto(np.ctypeslib.as_array(j_col, shape=(nele,)), structure[1])
+
+
+def _create_problem(
+    lib: ctypes.CDLL,
+    n: int,
+    g_lower: Array,
+    g_upper: Array,
+    nnz_jac: int,
+    nnz_hess: int,
+    evaluations: tuple[ctypes._CFuncPtr, ...],
+) -> int:
+    """IPOPT's problem handle for x free, ``g_lower <= g <= g_upper``, 0-based indices.
+
+    Raises:
+        PlanError: IPOPT refused the definition.
+    """
+    x_lo = np.full(n, -INF)
+    x_hi = np.full(n, INF)
+    gl = np.ascontiguousarray(g_lower, dtype=float)
+    gu = np.ascontiguousarray(g_upper, dtype=float)
+    handle = lib.CreateIpoptProblem(
+        n,
+        x_lo.ctypes.data_as(_pd),
+        x_hi.ctypes.data_as(_pd),
+        len(g_lower),
+        gl.ctypes.data_as(_pd),
+        gu.ctypes.data_as(_pd),
+        nnz_jac,
+        nnz_hess,
+        0,
+        *evaluations,
+    )
+    if not handle:
+        raise PlanError("IPOPT refused the problem definition")
+    return int(handle)
+
+
+def _add_options(lib: ctypes.CDLL, handle: int, options: dict[str, str | float | int]) -> None:
+    """Pass each option by its Python type (str, int, else float).
+
+    Raises:
+        PlanError: the first option IPOPT rejects.
+    """
+    for key, value in options.items():
+        k = key.encode()
+        if isinstance(value, str):
+            ok = lib.AddIpoptStrOption(handle, k, value.encode())
+        elif isinstance(value, int):
+            ok = lib.AddIpoptIntOption(handle, k, value)
+        else:
+            ok = lib.AddIpoptNumOption(handle, k, float(value))
+        if not ok:
+            raise PlanError(f"IPOPT rejected the option {key} = {value!r}")
+
+
+def _run(
+    lib: ctypes.CDLL, handle: int, x0: Array, m: int, multipliers0: Array | None
+) -> tuple[int, Array, Array]:
+    """``IpoptSolve`` from x0 (n,) on one BLAS thread: its status, the final x and the
+    constraint multipliers (m,), started from ``multipliers0`` or zero."""
+    n = len(x0)
+    x = np.array(x0, dtype=float)
+    g = np.zeros(m)
+    obj = np.zeros(1)
+    lam = np.zeros(m) if multipliers0 is None else np.array(multipliers0, dtype=float)
+    zl, zu = np.zeros(n), np.zeros(n)
+    with _one_blas_thread():
+        status = lib.IpoptSolve(
+            handle,
+            x.ctypes.data_as(_pd),
+            g.ctypes.data_as(_pd),
+            obj.ctypes.data_as(_pd),
+            lam.ctypes.data_as(_pd),
+            zl.ctypes.data_as(_pd),
+            zu.ctypes.data_as(_pd),
+            None,
+        )
+    return int(status), x, lam
+
+
 def ipopt_solve(
     x0: Array,
     g_lower: Array,
@@ -195,141 +409,18 @@ def ipopt_solve(
     """
     lib = _library()
     n, m = len(x0), len(g_lower)
-    jr, jc = (np.ascontiguousarray(a, dtype=np.int32) for a in jac_structure)
-    hr, hc = (
-        (np.ascontiguousarray(a, dtype=np.int32) for a in hess_structure)
-        if hess_structure is not None
-        else (np.zeros(0, np.int32), np.zeros(0, np.int32))
-    )
-    errors: list[BaseException] = []
-    last_iteration = [0]
-    cb = callbacks
-
-    def guarded(fn: Callable[..., None]) -> Callable[..., bool]:
-        def wrapper(*args: object) -> bool:
-            if errors:
-                return False
-            try:
-                fn(*args)
-            except BaseException as err:  # re-raised after the solve
-                errors.append(err)
-                return False
-            return True
-
-        return wrapper
-
-    def x_of(ptr: ctypes._Pointer) -> Array:
-        return np.array(_view(ptr, n))
-
-    @guarded
-    def eval_f(_n, x, _new, obj, _ud):  # type: ignore[no-untyped-def]
-        obj[0] = cb.objective(x_of(x))
-
-    @guarded
-    def eval_grad_f(_n, x, _new, out, _ud):  # type: ignore[no-untyped-def]
-        cb.gradient_into(x_of(x), _view(out, n))
-
-    @guarded
-    def eval_g(_n, x, _new, _m, out, _ud):  # type: ignore[no-untyped-def]
-        cb.constraints_into(x_of(x), _view(out, m))
-
-    @guarded
-    def eval_jac_g(_n, x, _new, _m, nele, i_row, j_col, values, _ud):  # type: ignore[no-untyped-def]
-        if not values:
-            np.copyto(np.ctypeslib.as_array(i_row, shape=(nele,)), jr)
-            np.copyto(np.ctypeslib.as_array(j_col, shape=(nele,)), jc)
-        else:
-            cb.jacobian_into(x_of(x), _view(values, nele))
-
-    @guarded
-    def eval_h(_n, x, _new, sigma, _m, lam, _newl, nele, i_row, j_col, values, _ud):  # type: ignore[no-untyped-def]
-        if not values:
-            np.copyto(np.ctypeslib.as_array(i_row, shape=(nele,)), hr)
-            np.copyto(np.ctypeslib.as_array(j_col, shape=(nele,)), hc)
-        elif cb.hessian_into is None:
-            raise RuntimeError("IPOPT asked for a Hessian that was not given")
-        else:
-            cb.hessian_into(x_of(x), float(sigma), np.array(_view(lam, m)), _view(values, nele))
-
-    problem = [None]
-    xbuf = np.zeros(n)
-
-    def intermediate(_mode, it, *_rest):  # type: ignore[no-untyped-def]
-        last_iteration[0] = int(it)
-        if errors:
-            return False
-        if cb.intermediate is None:
-            return True
-        try:
-            x = None
-            if cb.wants_iterate:
-                got = lib.GetIpoptCurrentIterate(
-                    problem[0], False, n, xbuf.ctypes.data_as(_pd), None, None, m, None, None
-                )
-                x = xbuf.copy() if got else None
-            return bool(cb.intermediate(int(it), x))
-        except BaseException as err:
-            errors.append(err)
-            return False
-
-    # ctypes keeps no reference to the function objects: hold them until the solve ends.
-    handles = (
-        _EvalF(eval_f),
-        _EvalG(eval_g),
-        _EvalGradF(eval_grad_f),
-        _EvalJacG(eval_jac_g),
-        _EvalH(eval_h),
-        _Intermediate(intermediate),
-    )
-    x_lo = np.full(n, -INF)
-    x_hi = np.full(n, INF)
-    gl = np.ascontiguousarray(g_lower, dtype=float)
-    gu = np.ascontiguousarray(g_upper, dtype=float)
-    handle = lib.CreateIpoptProblem(
-        n,
-        x_lo.ctypes.data_as(_pd),
-        x_hi.ctypes.data_as(_pd),
-        m,
-        gl.ctypes.data_as(_pd),
-        gu.ctypes.data_as(_pd),
-        len(jr),
-        len(hr),
-        0,
-        *handles[:5],
-    )
-    if not handle:
-        raise PlanError("IPOPT refused the problem definition")
-    problem[0] = handle
+    jac, hess = _index_arrays(jac_structure), _index_arrays(hess_structure)
+    table = _CallbackTable(lib, callbacks, n, m, jac, hess)
+    # Held until the solve ends: ctypes keeps no reference to the function objects.
+    functions = table.c_functions()
+    handle = _create_problem(lib, n, g_lower, g_upper, len(jac[0]), len(hess[0]), functions[:5])
+    table.problem = handle
     try:
-        for key, value in options.items():
-            k = key.encode()
-            if isinstance(value, str):
-                ok = lib.AddIpoptStrOption(handle, k, value.encode())
-            elif isinstance(value, int):
-                ok = lib.AddIpoptIntOption(handle, k, value)
-            else:
-                ok = lib.AddIpoptNumOption(handle, k, float(value))
-            if not ok:
-                raise PlanError(f"IPOPT rejected the option {key} = {value!r}")
-        lib.SetIntermediateCallback(handle, handles[5])
-        x = np.array(x0, dtype=float)
-        g = np.zeros(m)
-        obj = np.zeros(1)
-        lam = np.zeros(m) if multipliers0 is None else np.array(multipliers0, dtype=float)
-        zl, zu = np.zeros(n), np.zeros(n)
-        with _one_blas_thread():
-            status = lib.IpoptSolve(
-                handle,
-                x.ctypes.data_as(_pd),
-                g.ctypes.data_as(_pd),
-                obj.ctypes.data_as(_pd),
-                lam.ctypes.data_as(_pd),
-                zl.ctypes.data_as(_pd),
-                zu.ctypes.data_as(_pd),
-                None,
-            )
+        _add_options(lib, handle, options)
+        lib.SetIntermediateCallback(handle, functions[5])
+        status, x, lam = _run(lib, handle, x0, m, multipliers0)
     finally:
         lib.FreeIpoptProblem(handle)
-    if errors:
+    if errors := table.errors:
         raise errors[0]
-    return IpoptOutcome(int(status), x, lam, last_iteration[0])
+    return IpoptOutcome(status, x, lam, table.last_iteration)

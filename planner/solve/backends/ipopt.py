@@ -12,12 +12,14 @@ IPOPT is silent: no banner, no output, no options file read from the working fol
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...errors import PlanError
-from ._ipopt_c import INF, IpoptCallbacks, ipopt_solve, library_path
+from ._ipopt_c import INF, IpoptCallbacks, IpoptOutcome, ipopt_solve, library_path
 from .base import Array, Backend, BackendResult, Monitor, NlpFunctions, SolverSettings, Status
 
 __all__ = ["IpoptBackend"]
@@ -132,6 +134,33 @@ class IpoptBackend(Backend):
         m = n_eq + n_in
         exact = self.hessian == "exact" and nlp.hessian is not None
         tri = np.tril_indices(nz)
+        reasons: list[str] = []
+        callbacks = self._callbacks(nlp, n_eq, m, tri, exact, monitor, reasons)
+        outcome = ipopt_solve(
+            np.asarray(z0, dtype=float),
+            np.zeros(m),
+            np.concatenate([np.zeros(n_eq), np.full(n_in, INF)]),
+            (np.repeat(np.arange(m), nz), np.tile(np.arange(nz), m)),
+            tri if exact else None,
+            callbacks,
+            self._options(settings, exact),
+        )
+        return _result(outcome, reasons, exact)
+
+    def _callbacks(
+        self,
+        nlp: NlpFunctions,
+        n_eq: int,
+        m: int,
+        tri: tuple[NDArray[np.intp], NDArray[np.intp]],
+        exact: bool,
+        monitor: Monitor | None,
+        reasons: list[str],
+    ) -> IpoptCallbacks:
+        """The NLP as IPOPT evaluates it: m rows ``[c; g]`` (the first ``n_eq`` the
+        equalities), their dense Jacobian, the Hessian's lower triangle at ``tri`` when
+        ``exact``, and the monitor (its reasons to stop appended to ``reasons``)."""
+        nz = nlp.size
 
         def gradient_into(z: Array, out: Array) -> None:
             np.copyto(out, nlp.objective(z)[1])
@@ -152,17 +181,19 @@ class IpoptBackend(Backend):
                 H = _convexified(H)
             np.copyto(out, H[tri])
 
-        reasons: list[str] = []
+        return IpoptCallbacks(
+            objective=lambda z: float(nlp.objective(z)[0]),
+            gradient_into=gradient_into,
+            constraints_into=constraints_into,
+            jacobian_into=jacobian_into,
+            hessian_into=hessian_into if exact else None,
+            intermediate=_intermediate(monitor, reasons),
+            wants_iterate=monitor is not None,
+        )
 
-        def intermediate(iteration: int, z: Array | None) -> bool:
-            if monitor is None or iteration == 0 or z is None:
-                return True
-            reason = monitor(z, iteration)
-            if reason:
-                reasons.append(reason)
-                return False
-            return True
-
+    def _options(self, settings: SolverSettings, exact: bool) -> dict[str, str | float | int]:
+        """IPOPT's options: silent, the convergence goals, globalisation and MUMPS's
+        workspace, the Hessian mode, then the backend's own ``options`` over them all."""
         options: dict[str, str | float | int] = {
             **_SILENT,
             "max_iter": settings.max_iterations,
@@ -178,30 +209,37 @@ class IpoptBackend(Backend):
         if not exact:
             options["limited_memory_max_history"] = self.history
         options.update(self.options)
-        outcome = ipopt_solve(
-            np.asarray(z0, dtype=float),
-            np.zeros(m),
-            np.concatenate([np.zeros(n_eq), np.full(n_in, INF)]),
-            (np.repeat(np.arange(m), nz), np.tile(np.arange(nz), m)),
-            tri if exact else None,
-            IpoptCallbacks(
-                objective=lambda z: float(nlp.objective(z)[0]),
-                gradient_into=gradient_into,
-                constraints_into=constraints_into,
-                jacobian_into=jacobian_into,
-                hessian_into=hessian_into if exact else None,
-                intermediate=intermediate,
-                wants_iterate=monitor is not None,
-            ),
-            options,
-        )
-        status, words = _RETURN.get(outcome.status, ("failed", "unknown return status"))
-        stopped = reasons[-1] if reasons else ""
-        if status == "stopped" and not stopped:
-            status = "failed"
-        kind = "the NLP's Hessian" if exact else "L-BFGS"
-        message = f"IPOPT ({kind}): {words} [status {outcome.status}]"
-        return BackendResult(outcome.x, status, outcome.iterations, message, stopped)
+        return options
+
+
+def _intermediate(
+    monitor: Monitor | None, reasons: list[str]
+) -> Callable[[int, Array | None], bool]:
+    """IPOPT's per-iteration callback: asks the monitor from iteration 1 on and stops when
+    it gives a reason, which is appended to ``reasons``."""
+
+    def intermediate(iteration: int, z: Array | None) -> bool:
+        if monitor is None or iteration == 0 or z is None:
+            return True
+        reason = monitor(z, iteration)
+        if reason:
+            reasons.append(reason)
+            return False
+        return True
+
+    return intermediate
+
+
+def _result(outcome: IpoptOutcome, reasons: list[str], exact: bool) -> BackendResult:
+    """The seam's result from IPOPT's return status; a stop the monitor did not ask for
+    counts as failed."""
+    status, words = _RETURN.get(outcome.status, ("failed", "unknown return status"))
+    stopped = reasons[-1] if reasons else ""
+    if status == "stopped" and not stopped:
+        status = "failed"
+    kind = "the NLP's Hessian" if exact else "L-BFGS"
+    message = f"IPOPT ({kind}): {words} [status {outcome.status}]"
+    return BackendResult(outcome.x, status, outcome.iterations, message, stopped)
 
 
 def _convexified(H: Array, floor: float = 1e-10) -> Array:
