@@ -41,6 +41,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +53,7 @@ import _judge
 import _suite_cases
 
 import planner
+import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
@@ -77,10 +79,41 @@ def reference_time(repeats: int = 9) -> float:
     return statistics.median(times)
 
 
-def run_one(name: str, text: str, repeats: int) -> dict[str, object]:
+def judge_text(text: str, path: Path) -> str:
+    """The scenario text the judge reads: as written, or, for an arm read from MJCF
+    (``[arm] mjcf``), with its ``[arm]`` tables replaced by the keys ``validate.read_arm``
+    reads from the file under the ones the scenario gives itself (the judge reads TOML only;
+    its kinematics, dynamics and geometry stay its own)."""
+    arm = tomllib.loads(text).get("arm", {})
+    if "mjcf" not in arm:
+        return text
+    keys = validate.read_arm(path.parent / arm["mjcf"])
+    limits = {**keys.pop("limits", {}), **arm.get("limits", {})}
+    keys |= {k: v for k, v in arm.items() if k not in ("mjcf", "body", "limits")}
+    table = ["[arm]", *(f"{k} = {json.dumps(v)}" for k, v in keys.items())]
+    table += ["", "[arm.limits]", *(f"{k} = {json.dumps(v)}" for k, v in limits.items())]
+    lines = text.splitlines()
+    start = lines.index("[arm]")
+    end = next(
+        (
+            i
+            for i in range(start + 1, len(lines))
+            if lines[i].startswith("[") and not lines[i].startswith("[arm")
+        ),
+        len(lines),
+    )
+    return "\n".join([*lines[:start], *table, "", *lines[end:]]) + "\n"
+
+
+def run_one(name: str, text: str, repeats: int, path: Path | None = None) -> dict[str, object]:
     """Plan the scenario ``repeats`` times (median wall time), judge the plan, and return
-    the record."""
-    scenario = planner.parse_scenario(text, name=name)
+    the record. A scenario file (``path``) is read as ``armplan`` reads it
+    (``validate.load_scenario``: MJCF arms too); generated text by the planner's parser."""
+    if path is None:
+        scenario = planner.parse_scenario(text, name=name)
+    else:
+        scenario = validate.load_scenario(path)
+        text = judge_text(text, path)
     times: list[float] = []
     objectives: list[float] = []
     result = None
@@ -385,7 +418,7 @@ def main(argv: list[str] | None = None) -> int:
             refs.append(reference_time(ref_runs))
             for path in sorted((ROOT / "scenarios").glob("*.toml")):
                 text = path.read_text(encoding="utf-8")
-                rec = run_one(path.stem, text, args.repeats)
+                rec = run_one(path.stem, text, args.repeats, path)
                 rec |= {"class": "shipped", "sha256": hashlib.sha256(text.encode()).hexdigest()}
                 rec["time_ratio"] = rec["time"] / ref_before if rec["time"] is not None else None
                 shipped.append(rec)
