@@ -255,7 +255,7 @@ def _top_level(text: str) -> dict[str, Any]:
             hint = difflib.get_close_matches(k, _TOP, n=1)
             did = f"; did you mean '{hint[0]}'?" if hint else ""
             known = ", ".join(_TOP)
-            raise SweepError(f"unknown key '{k}' at the top level{did} known keys: {known}")
+            raise SweepError(f"unknown key '{k}' at the top level{did or ';'} known keys: {known}")
     return data
 
 

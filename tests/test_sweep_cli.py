@@ -45,6 +45,19 @@ def test_bad_sweep_files_exit_2_naming_the_key(tmp_path, capsys):
     assert r.returncode == 2 and "--workers: expected an integer >= 1, got 0" in r.stderr
 
 
+def test_an_out_that_is_a_file_exits_2_naming_out(tmp_path, capsys):
+    path = write_sweep(tmp_path, "[axes]\nduration = [2.0]", base=SHELF, name="f")
+    taken = tmp_path / "taken.toml"
+    taken.write_text("keep")
+    assert main(["sweep", str(path), "--out", str(taken), "-q"]) == 2
+    _, err = capsys.readouterr()
+    assert err == (
+        f"armplan sweep: error: --out {taken} is not a folder; give a folder for the sweep's "
+        "table and figures (missing folders are created)\n"
+    )
+    assert taken.read_text() == "keep"
+
+
 def test_ctrl_c_keeps_rows_and_a_rerun_finishes(tmp_path, capsys):
     # 25 short plans; the first point's derived mass divides by zero (an invalid row).
     body = (

@@ -11,6 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..common import UsageError
+
 __all__ = ["configure", "execute"]
 
 #: The modules the command needs, imported before it runs (with interrupts held).
@@ -84,6 +86,11 @@ def execute(args: argparse.Namespace) -> int:
     from sweep.run import SweepInterrupted, run
     from sweep.summary import summary_lines
 
+    if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise UsageError(
+            f"--out {args.out} is not a folder; give a folder for the sweep's table and figures "
+            "(missing folders are created)"
+        )
     executor = "ray" if args.ray is not None else "local"
     try:
         outcome = run(

@@ -41,7 +41,7 @@ class Table:
                 did = f"; did you mean '{hint[0]}'?" if hint else ""
                 where = f"[{path}]" if path else "the top level"
                 raise ScenarioError(
-                    f"unknown key '{key}' in {where}{did} known keys: {', '.join(known)}"
+                    f"unknown key '{key}' in {where}{did or ';'} known keys: {', '.join(known)}"
                 )
 
     def key(self, name: str) -> str:
