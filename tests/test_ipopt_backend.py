@@ -11,7 +11,6 @@ puts J within ~1e-12 relative of the optimum.
 
 from __future__ import annotations
 
-import dataclasses
 import importlib.util
 import os
 import subprocess
@@ -19,12 +18,9 @@ import sys
 
 import numpy as np
 import pytest
-from test_reference import Q0, D, T, b1, joint_inertia, one_link
+import test_reference as reference
 
-from planner import PlanarArm, PlannerOptions, PointToPointTask, Scenario, plan
 from planner.errors import PlanError
-from planner.nlp.build import make_basis
-from planner.nlp.objectives import quadrature_weights
 from planner.solve.backends import BACKENDS, NlpFunctions, SolverSettings, get_backend
 from planner.solve.backends.ipopt import IpoptBackend
 
@@ -33,13 +29,6 @@ pytestmark = pytest.mark.skipif(
 )
 
 HESSIANS = ["exact", "limited-memory"]
-
-
-def ipopt(scenario: Scenario) -> Scenario:
-    """``scenario`` with ``planner.solver = "ipopt"``."""
-    return dataclasses.replace(
-        scenario, options=dataclasses.replace(scenario.options, solver="ipopt")
-    )
 
 
 @pytest.fixture(params=HESSIANS)
@@ -59,78 +48,30 @@ def test_registered_by_name():
     assert get_backend("ipopt").name == "ipopt"
 
 
+# The reference optima of test_reference, through IPOPT with either Hessian.
+
+
 @pytest.mark.parametrize("basis", ["quintic", "bspline"])
 @pytest.mark.parametrize("goal", ["q_goal", "tip"])
 def test_single_link_torque_optimum_is_the_cubic(basis, goal, hessian):
-    arm = one_link()
-    if goal == "q_goal":
-        task = PointToPointTask(q_start=[Q0], q_goal=[Q0 + D])
-    else:
-        task = PointToPointTask(q_start=[Q0], goal=0.5 * np.array([np.cos(Q0 + D), np.sin(Q0 + D)]))
-    opts = PlannerOptions(objective="torque", basis=basis, samples=201, quadrature="simpson")
-    r = plan(ipopt(Scenario("cubic", T, arm, task, opts)))
-    assert r.success, r.message
-    assert r.objective == pytest.approx(joint_inertia(arm) ** 2 * 12 * D**2 / T**3, rel=1e-7)
-    s = r.trajectory.t / T
-    np.testing.assert_allclose(
-        r.trajectory.q[:, 0], Q0 + D * (3 * s**2 - 2 * s**3), rtol=0, atol=1e-7
-    )
+    reference.test_single_link_torque_optimum_is_the_cubic(basis, goal, "ipopt")
 
 
 def test_trapezoid_optimum_matches_an_independent_kkt_solve(hessian):
-    arm = one_link()
-    opts = PlannerOptions(objective="torque", basis="bspline", control_points=9, samples=41)
-    r = plan(ipopt(Scenario("kkt", T, arm, PointToPointTask(q_start=[Q0], q_goal=[Q0 + D]), opts)))
-    basis = make_basis(opts, T)
-    t = np.linspace(0, T, 41)
-    B2 = basis.matrices(t).B2
-    H = joint_inertia(arm) ** 2 * B2.T @ (quadrature_weights(t)[:, None] * B2)
-    ends = basis.matrices([0.0, T])
-    A = np.vstack([ends.B0[0], ends.B1[0], ends.B1[1], ends.B0[1]])
-    b = np.array([Q0, 0.0, 0.0, Q0 + D])
-    K = np.block([[2 * H, A.T], [A, np.zeros((4, 4))]])
-    c = np.linalg.solve(K, np.r_[np.zeros(len(H)), b])[: len(H)]
-    assert r.success
-    assert r.objective == pytest.approx(float(c @ H @ c), rel=1e-9)
-    np.testing.assert_allclose(r.trajectory.coefficients[:, 0], c, rtol=0, atol=1e-7)
+    reference.test_trapezoid_optimum_matches_an_independent_kkt_solve("ipopt")
 
 
 def test_rest_acceleration_forces_minimum_jerk(hessian):
     """No free variables: the backend is not called, the motion is the polynomial."""
-    arm = one_link()
-    opts = PlannerOptions(
-        objective="torque",
-        basis="quintic",
-        samples=201,
-        quadrature="simpson",
-        rest_acceleration=True,
-    )
-    task = PointToPointTask(q_start=[Q0], q_goal=[Q0 + D])
-    r = plan(ipopt(Scenario("minjerk", T, arm, task, opts)))
-    assert r.success and r.counts["free variables"] == 0
-    s = r.trajectory.t / T
-    np.testing.assert_allclose(
-        r.trajectory.q[:, 0], Q0 + D * (10 * s**3 - 15 * s**4 + 6 * s**5), rtol=0, atol=1e-12
-    )
+    reference.test_rest_acceleration_forces_minimum_jerk("ipopt")
 
 
 def test_holding_a_pose_costs_no_power(hessian):
-    arm = PlanarArm([0.4, 0.3, 0.2], [1.0, 2.0, 1.0])
-    q0 = np.array([0.4, -0.3, 0.9])
-    r = plan(ipopt(Scenario("hold", 2.0, arm, PointToPointTask(q_start=q0, q_goal=q0))))
-    assert r.success, r.message
-    assert 0.0 <= r.objective <= 1e-20
-    np.testing.assert_allclose(
-        r.trajectory.q, np.broadcast_to(q0, r.trajectory.q.shape), rtol=0, atol=1e-10
-    )
+    reference.test_holding_a_pose_costs_no_power("ipopt")
 
 
 def test_benchmark_b1_reaches_the_published_optimum(hessian):
-    r = plan(b1("ipopt"))
-    assert r.success, r.message
-    assert r.objective == pytest.approx(5.3195783, rel=1e-6)
-    np.testing.assert_allclose(r.trajectory.q[-1], [-0.4013, 1.5142, 0.5707], rtol=0, atol=1e-4)
-    assert np.abs(r.trajectory.qdd).max() == pytest.approx(3.0, abs=1e-8)
+    reference.test_benchmark_b1_reaches_the_published_optimum("ipopt")
 
 
 # -- the seam, on a small NLP with a known solution ----------------------------------------

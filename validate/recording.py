@@ -32,7 +32,7 @@ from planner.fileio import atomic_path
 from planner.spec.task import Task
 from planner.world.obstacles import Obstacle
 
-from .render import Rendering, render_replay
+from .render import Rendering, plane_square, render_replay
 from .report import PLANNER_RECHECK, ValidationReport
 
 __all__ = ["blueprint", "record", "summary_markdown"]
@@ -144,26 +144,10 @@ def _plots(report: ValidationReport) -> list[rrb.TimeSeriesView]:
     return plots
 
 
-def _plane_points(report: ValidationReport) -> np.ndarray:
-    """(P, 2) points [m] the plane's view must show: every joint at every sample, the
-    simulated tip, the obstacles' vertices, and the path (100 samples) or the goal."""
-    sc, tr = report.scenario, report.trajectory
-    pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
-    pts += [o.vertices for o in sc.obstacles]
-    task = sc.task
-    if getattr(task, "path", None) is not None:
-        pts.append(task.path.samples(100))
-    elif getattr(task, "goal", None) is not None:
-        pts.append(np.asarray(task.goal)[None])
-    return np.vstack(pts)
-
-
 def _plane_bounds(report: ValidationReport) -> rrb.VisualBounds2D:
-    """The plane's frame: square around what moves and what it moves among, with a margin.
+    """The plane's frame: the square MuJoCo's view shows too (:func:`~.render.plane_square`).
     The view's frame is the root's (y down) and the world below it is flipped to y up."""
-    allp = _plane_points(report)
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    c, half = 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 2 * report.scenario.arm.link_radius
+    c, half = plane_square(report)
     return rrb.VisualBounds2D(
         x_range=(c[0] - half, c[0] + half), y_range=(-(c[1] + half), -(c[1] - half))
     )

@@ -72,6 +72,24 @@ _OBSTACLE_ALPHA = 0.55
 _CONTACT_RGBA = (0.9, 0.05, 0.05, 1.0)
 
 
+def plane_square(report: ValidationReport) -> tuple[Array, float]:
+    """The square both views of the plane show (the recording's drawing and MuJoCo's
+    picture): its centre (2,) [m] and half side [m], around every joint at every sample, the
+    simulated tip, the obstacles' vertices and the path (100 samples) or the goal, 1.1 times
+    their largest extent plus twice the link radius on each side."""
+    sc, tr = report.scenario, report.trajectory
+    pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
+    pts += [o.vertices for o in sc.obstacles]
+    task = sc.task
+    if getattr(task, "path", None) is not None:
+        pts.append(task.path.samples(100))
+    elif getattr(task, "goal", None) is not None:
+        pts.append(np.asarray(task.goal)[None])
+    allp = np.vstack(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    return 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 2 * sc.arm.link_radius
+
+
 @dataclass(frozen=True)
 class PlaneCamera:
     """The orthographic camera over the arm's plane.
@@ -93,18 +111,8 @@ class PlaneCamera:
         """Framed like the recording's 2-D view: the square around the planned joint
         positions, the simulated tip, the obstacles and the goal or path, 1.1 times the
         largest side plus twice the link radius on each side."""
-        sc, tr = report.scenario, report.trajectory
-        pts = [joint_positions(sc.arm, tr.q).reshape(-1, 2), report.simulation.tip]
-        pts += [o.vertices for o in sc.obstacles]
-        task = sc.task
-        if getattr(task, "path", None) is not None:
-            pts.append(task.path.samples(100))
-        elif getattr(task, "goal", None) is not None:
-            pts.append(np.asarray(task.goal)[None])
-        allp = np.vstack(pts)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        half = 0.55 * float(np.max(hi - lo)) + 2 * sc.arm.link_radius
-        return cls(0.5 * (lo + hi), 2.0 * half, prism_height(sc.arm), int(size))
+        center, half = plane_square(report)
+        return cls(center, 2.0 * half, prism_height(report.scenario.arm), int(size))
 
     def as_dict(self) -> dict[str, Any]:
         return {

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from ...world.paths import PolylinePath
 from ..evaluation import Evaluation
 from .base import Constraint, RowInfo, Violation
-from .path import PathDeviation
+from .path import PathDeviation, disc_rows
 
 __all__ = [
     "SegmentCorridor",
@@ -97,12 +97,7 @@ class SegmentCorridor(Constraint):
         return self.a + np.clip(u, 0.0, 1.0)[:, None] * d
 
     def evaluate(self, point: Evaluation) -> tuple[Array, Array]:
-        e = point.tip - self.feet(point.tip)  # (M, 2)
-        t2 = self.tol**2
-        values = 1.0 - np.sum(e * e, axis=1) / t2
-        eJ = np.einsum("mc,mcn->mn", e, point.tip_jac)
-        jac = np.einsum("mn,mnz->mz", eJ, self._maps.dq_dz)
-        return values, (-2.0 / t2) * jac
+        return disc_rows(point, self.feet(point.tip), self.tol, self._maps.dq_dz)
 
     def violation(self, values: Array, times: Array) -> Violation:
         return PathDeviation.violation(self, values, times)  # type: ignore[arg-type]

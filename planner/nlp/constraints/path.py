@@ -22,9 +22,22 @@ from ...world.paths import TipPath
 from ..evaluation import Evaluation
 from .base import Constraint, RowInfo, Violation
 
-__all__ = ["PathDeviation", "PathHeading"]
+__all__ = ["PathDeviation", "PathHeading", "disc_rows"]
 
 Array = NDArray[np.float64]
+
+
+def disc_rows(point: Evaluation, foot: Array, tol: float, dq_dz: Array) -> tuple[Array, Array]:
+    """Rows ``1 - |tip_m - foot_m|^2 / tol^2 >= 0`` (M,) keeping each node's tip within
+    ``tol`` [m] of its foot (M, 2) [m], and their Jacobian (M, nz) through ``dq_dz``
+    (M, n, nz); the foot's own motion drops out (the envelope theorem, where the foot is
+    the nearest point of a set to the tip)."""
+    e = point.tip - foot  # (M, 2)
+    t2 = tol**2
+    values = 1.0 - np.sum(e * e, axis=1) / t2
+    eJ = np.einsum("mc,mcn->mn", e, point.tip_jac)
+    jac = np.einsum("mn,mnz->mz", eJ, dq_dz)
+    return values, (-2.0 / t2) * jac
 
 
 class PathDeviation(Constraint):
@@ -44,12 +57,7 @@ class PathDeviation(Constraint):
 
     def evaluate(self, point: Evaluation) -> tuple[Array, Array]:
         _, foot, _ = point.path_nearest(self.path)
-        e = point.tip - foot  # (M, 2)
-        t2 = self.tol**2
-        values = 1.0 - np.sum(e * e, axis=1) / t2
-        eJ = np.einsum("mc,mcn->mn", e, point.tip_jac)
-        jac = np.einsum("mn,mnz->mz", eJ, self._maps.dq_dz)
-        return values, (-2.0 / t2) * jac
+        return disc_rows(point, foot, self.tol, self._maps.dq_dz)
 
     def violation(self, values: Array, times: Array) -> Violation:
         # Report the tip's distance beyond the tolerance [m], not the scaled square.
