@@ -27,6 +27,17 @@ def test_quintic_is_bernstein():
     np.testing.assert_allclose(b.matrices(t).B0, expected, rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("T", [0.5, 3.0, 30.0])
+def test_closed_form_quintic_equals_scipys_bspline_of_six_points(T):
+    """The quintic's closed-form Bernstein matrices against SciPy's de Boor evaluation of the
+    same clamped spline (the ``bspline`` basis with K = 6): to 1e-15 of each matrix's largest
+    entry."""
+    t = np.linspace(0, T, 1001)
+    closed, boor = TrajectoryBasis.quintic(T).matrices(t), TrajectoryBasis.bspline(T, 6).matrices(t)
+    for a, b in zip(closed, boor, strict=True):
+        assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))
+
+
 def test_derivative_matrices_match_central_differences(basis):
     T = basis.duration
     t = np.linspace(2 * H, T - 2 * H, 41)

@@ -46,16 +46,40 @@ def _knots(K: int) -> Array:
 
 @lru_cache(maxsize=32)
 def _matrices(kind: str, duration: float, K: int, times: bytes) -> BasisMatrices:
-    # Imported here: scipy.interpolate costs ~0.3 s to import and only B-splines need it.
-    from scipy.interpolate import BSpline
-
     t = np.frombuffer(times, dtype=float)
-    spl = BSpline(_knots(K), np.eye(K), DEGREE, extrapolate=True)
     s = t / duration
-    out = BasisMatrices(spl(s), spl.derivative(1)(s) / duration, spl.derivative(2)(s) / duration**2)
+    if kind == "quintic":
+        b0, b1, b2 = _bernstein(s)
+    else:
+        # Imported here: scipy.interpolate (with the scipy core it loads) costs ~0.2 s to
+        # import, and only the general B-spline needs it.
+        from scipy.interpolate import BSpline
+
+        spl = BSpline(_knots(K), np.eye(K), DEGREE, extrapolate=True)
+        b0, b1, b2 = spl(s), spl.derivative(1)(s), spl.derivative(2)(s)
+    out = BasisMatrices(b0, b1 / duration, b2 / duration**2)
     for a in out:
         a.flags.writeable = False
     return out
+
+
+def _bernstein(s: Array) -> tuple[Array, Array, Array]:
+    """The degree-5 Bernstein polynomials ``b_i(s) = C(5, i) s^i (1 - s)^(5 - i)`` at ``s``
+    (m,) and their first two derivatives in s, each (m, 6): the clamped B-spline with no
+    interior knots, in closed form (``b_i' = 5 (b_{i-1,4} - b_{i,4})``, and again)."""
+
+    def basis(p: int) -> Array:
+        i = np.arange(p + 1)
+        binom = np.array([comb(p, k) for k in i], dtype=float)
+        return binom * s[:, None] ** i * (1.0 - s[:, None]) ** (p - i)
+
+    def difference(b: Array) -> Array:
+        """(b_{i-1} - b_i) for i = 0..len, with b_{-1} = b_{len} = 0."""
+        pad = np.pad(b, ((0, 0), (1, 1)))
+        return pad[:, :-1] - pad[:, 1:]
+
+    b3 = basis(3)
+    return basis(5), 5.0 * difference(basis(4)), 20.0 * difference(difference(b3))
 
 
 class BasisMatrices(NamedTuple):
