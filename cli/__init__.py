@@ -5,16 +5,44 @@ Exit status, one rule for every command: 0 when the outcome is what the scenario
 it is not, 2 for bad input (a one-line message on stderr naming what is wrong, never a
 traceback), 130 when interrupted (one line).
 
-Importing this package does nothing but set the interrupt handler, so that a Ctrl-C at any
-moment after it reaches :func:`main`, which holds interrupts off while it imports (a C
-extension interrupted halfway through its start-up fails in odd ways) and turns one during
-the work into exit 130.
+Run as the command (the ``armplan`` console script or ``python -m cli``), importing this
+package holds SIGINT from its first line until :func:`main` starts, so that a Ctrl-C at any
+moment once armplan's own code runs ends as exit 130 with one line; imported by another
+program, it only sets Python's usual interrupt handler. :func:`main` holds interrupts off while
+it imports (a C extension interrupted halfway through its start-up fails in odd ways) and turns
+one during the work into exit 130. An interrupt before this package's first line, inside
+Python's own start-up, ends as Python ends it.
 """
 
-from __future__ import annotations
-
-import signal
+# signal's C module loads in microseconds (signal.py itself builds enums first), so that the
+# hold below starts at once.
+import _signal
 import sys
+
+
+def _run_as_the_command() -> bool:
+    """Whether this process is ``armplan`` (the console script) or ``python -m cli``."""
+    argv = sys.orig_argv
+    for i, arg in enumerate(argv[1:], start=1):
+        if arg == "-m":
+            return argv[i + 1 : i + 2] == ["cli"]
+        if not arg.startswith("-"):
+            return arg.replace("\\", "/").rsplit("/", 1)[-1] == "armplan"
+    return False
+
+
+#: The signal mask from before start-up held SIGINT; :func:`main` restores it. Held first,
+#: released at once when this is not the command.
+_startup_mask = (
+    _signal.pthread_sigmask(_signal.SIG_BLOCK, {_signal.SIGINT})
+    if hasattr(_signal, "pthread_sigmask")
+    else None
+)
+if _startup_mask is not None and not _run_as_the_command():
+    _signal.pthread_sigmask(_signal.SIG_SETMASK, _startup_mask)
+    _startup_mask = None
+
+import signal  # noqa: E402
 
 signal.signal(signal.SIGINT, signal.default_int_handler)
 
@@ -23,9 +51,17 @@ __all__ = ["main"]
 
 def _parser():
     import argparse
-    from importlib.metadata import version
 
     from .commands import COMMANDS
+
+    class Version(argparse.Action):
+        """``--version``; importlib.metadata (~20 ms) loaded only when asked."""
+
+        def __call__(self, parser, namespace, values, option_string=None):
+            from importlib.metadata import version
+
+            print(f"armplan {version('armplan')}")
+            parser.exit()
 
     p = argparse.ArgumentParser(
         prog="armplan",
@@ -37,7 +73,7 @@ def _parser():
             "input, 130 when interrupted."
         ),
     )
-    p.add_argument("--version", action="version", version=f"armplan {version('armplan')}")
+    p.add_argument("--version", action=Version, nargs=0, help="print armplan's version and exit")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, module in COMMANDS.items():
         cmd = sub.add_parser(name, help=module.HELP)
@@ -48,8 +84,12 @@ def _parser():
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``armplan`` command; returns the exit status."""
+    global _startup_mask
     command = "armplan"
     try:
+        if _startup_mask is not None:  # an interrupt held since start-up is raised here
+            mask, _startup_mask = _startup_mask, None
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         from planner.fileio import interrupts_held
 
         with interrupts_held():
