@@ -4,6 +4,7 @@ one line; and feedback on long work (none with --quiet)."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import subprocess
@@ -90,3 +91,47 @@ def test_an_interrupt_at_any_moment_is_exit_130_and_one_line(delay):
         pytest.skip("the plan finished before the interrupt")
     assert p.returncode == 130, err
     assert err.strip().splitlines() == [err.strip()] and err.strip().endswith("interrupted")
+
+
+def test_an_interrupt_after_armplans_first_line_is_held_until_main(tmp_path):
+    """A console script named armplan that interrupts itself right after ``import cli`` (the
+    moment before main() runs): exit 130, one line; imported by another program, cli holds
+    nothing."""
+    launcher = tmp_path / "armplan"
+    launcher.write_text(
+        "import os, signal, sys, time\n"
+        "import cli\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "time.sleep(0.05)  # held: not raised here\n"
+        "sys.exit(cli.main(['--help']))\n"
+    )
+    r = subprocess.run(
+        [sys.executable, str(launcher)], capture_output=True, text=True, cwd=ROOT, timeout=60
+    )
+    assert r.returncode == 130 and r.stderr == "armplan: interrupted\n" and r.stdout == ""
+    probe = "import signal, cli; print(sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])))"
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0 and r.stdout.strip() == "[]"
+
+
+def test_an_early_interrupt_never_shows_a_traceback_through_armplan():
+    """SIGINT 0 to 40 ms after spawning the console script, inside CPython's own start-up
+    and just after it: whatever CPython does with it before armplan's first line, no
+    traceback ever passes through armplan's files, and once armplan reports the interrupt it
+    is exit 130 with one line."""
+    exe = shutil.which("armplan", path=os.path.dirname(sys.executable))
+    if exe is None:
+        pytest.skip("no armplan console script beside this Python")
+    ours = tuple(str(ROOT / p) + os.sep for p in ("cli", "planner", "validate", "sweep"))
+    cmd = [exe, "plan", "scenarios/paper_point_to_point.toml", "-q"]
+    for delay_ms in range(0, 41, 2):
+        p = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT
+        )
+        time.sleep(delay_ms / 1e3)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+        assert not any(path in err for path in ours), (delay_ms, err)
+        if "interrupted" in err and "Traceback" not in err:
+            assert err.strip().endswith(": interrupted") and len(err.strip().splitlines()) == 1
+            assert p.returncode == 130, (delay_ms, p.returncode)
