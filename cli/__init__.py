@@ -26,6 +26,8 @@ def _run_as_the_command() -> bool:
     for i, arg in enumerate(argv[1:], start=1):
         if arg == "-m":
             return argv[i + 1 : i + 2] == ["cli"]
+        if arg == "-c":
+            return False
         if not arg.startswith("-"):
             return arg.replace("\\", "/").rsplit("/", 1)[-1] == "armplan"
     return False

@@ -28,14 +28,20 @@ def test_quintic_is_bernstein():
 
 
 @pytest.mark.parametrize("T", [0.5, 3.0, 30.0])
-def test_closed_form_quintic_equals_scipys_bspline_of_six_points(T):
-    """The quintic's closed-form Bernstein matrices against SciPy's de Boor evaluation of the
-    same clamped spline (the ``bspline`` basis with K = 6): to 1e-15 of each matrix's largest
-    entry."""
+@pytest.mark.parametrize("K", [6, 7, 13, 40])
+def test_matrices_equal_scipys_de_boor_evaluation(K, T):
+    """armplan's own Cox-de Boor table against SciPy's BSpline of the same clamped knots
+    (values and both derivatives, at 1001 times including both ends): to 1e-15 of each
+    matrix's largest entry."""
+    from scipy.interpolate import BSpline
+
+    basis = TrajectoryBasis("quintic" if K == 6 else "bspline", T, K)
     t = np.linspace(0, T, 1001)
-    closed, boor = TrajectoryBasis.quintic(T).matrices(t), TrajectoryBasis.bspline(T, 6).matrices(t)
-    for a, b in zip(closed, boor, strict=True):
-        assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))
+    spline = BSpline(basis.knots, np.eye(K), 5, extrapolate=True)
+    s = t / T
+    expected = (spline(s), spline.derivative(1)(s) / T, spline.derivative(2)(s) / T**2)
+    for got, want in zip(basis.matrices(t), expected, strict=True):
+        assert np.max(np.abs(got - want)) <= 1e-15 * np.max(np.abs(want))
 
 
 def test_derivative_matrices_match_central_differences(basis):

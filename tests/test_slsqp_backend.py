@@ -130,9 +130,11 @@ def test_version_parsing():
     assert minor("2.0.0.dev0+abc") == (2, 0) and minor("garbage") == (-1, -1)
 
 
-def test_planning_imports_neither_scipy_optimize_nor_leaves_its_routine_behind():
-    """A quintic plan loads no scipy.optimize and no scipy.interpolate; the routine is not
-    left in sys.modules, and scipy.optimize imported afterwards works as usual."""
+@pytest.mark.parametrize("name", ["paper_point_to_point", "cluttered_reach"])
+def test_planning_imports_neither_scipy_optimize_nor_scipy_interpolate(name):
+    """A plan (quintic, or B-spline among obstacles) loads neither scipy.optimize nor
+    scipy.interpolate; the SLSQP routine is not left in sys.modules, and scipy.optimize
+    imported afterwards works as usual."""
     code = """
 import sys
 import planner
@@ -145,7 +147,7 @@ x = minimize(lambda x: float((x[0] - 1.0) ** 2), [3.0], method="SLSQP").x
 assert abs(x[0] - 1.0) < 1e-6, x
 print("ok")
 """
-    scenario = str(ROOT / "scenarios" / "paper_point_to_point.toml")
+    scenario = str(ROOT / "scenarios" / f"{name}.toml")
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     out = subprocess.run(
         [sys.executable, "-c", code, scenario], capture_output=True, text=True, env=env, timeout=120

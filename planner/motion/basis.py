@@ -15,7 +15,9 @@ Coefficients are an array ``C`` of shape (K, n) [rad]: ``q(t) = B0(t) @ C``,
 ``qd(t) = B1(t) @ C`` [rad/s], ``qdd(t) = B2(t) @ C`` [rad/s^2], with the basis matrices
 computed once per set of times. The B-spline's convex-hull property gives exact bounds:
 ``|qd_j(t)| <= max_i |V_ij|`` for the velocity control points V of
-:meth:`TrajectoryBasis.velocity_control_points`.
+:meth:`TrajectoryBasis.velocity_control_points`. The matrices come from the Cox-de Boor
+recursion here (tested against SciPy's ``BSpline`` to 1e-15), which keeps scipy.interpolate
+(0.2 s to import) out of planning.
 """
 
 from __future__ import annotations
@@ -47,39 +49,55 @@ def _knots(K: int) -> Array:
 @lru_cache(maxsize=32)
 def _matrices(kind: str, duration: float, K: int, times: bytes) -> BasisMatrices:
     t = np.frombuffer(times, dtype=float)
-    s = t / duration
-    if kind == "quintic":
-        b0, b1, b2 = _bernstein(s)
-    else:
-        # Imported here: scipy.interpolate (with the scipy core it loads) costs ~0.2 s to
-        # import, and only the general B-spline needs it.
-        from scipy.interpolate import BSpline
-
-        spl = BSpline(_knots(K), np.eye(K), DEGREE, extrapolate=True)
-        b0, b1, b2 = spl(s), spl.derivative(1)(s), spl.derivative(2)(s)
+    b0, b1, b2 = _de_boor(_knots(K), t / duration)
     out = BasisMatrices(b0, b1 / duration, b2 / duration**2)
     for a in out:
         a.flags.writeable = False
     return out
 
 
-def _bernstein(s: Array) -> tuple[Array, Array, Array]:
-    """The degree-5 Bernstein polynomials ``b_i(s) = C(5, i) s^i (1 - s)^(5 - i)`` at ``s``
-    (m,) and their first two derivatives in s, each (m, 6): the clamped B-spline with no
-    interior knots, in closed form (``b_i' = 5 (b_{i-1,4} - b_{i,4})``, and again)."""
+def _de_boor(knots: Array, s: Array) -> tuple[Array, Array, Array]:
+    """All K basis functions of the clamped degree-5 spline on ``knots`` at ``s`` (m,) in
+    [0, 1], and their first two derivatives in s, each (m, K): the Cox-de Boor recursion
+    over the whole table (vectorised over s, a loop over the degree only), derivatives by
+    the derivative formula on the lower degrees. The last interval includes s = 1."""
+    p, K = DEGREE, len(knots) - DEGREE - 1
+    span = np.clip(np.searchsorted(knots, s, side="right") - 1, p, K - 1)
+    N = np.zeros((len(s), len(knots) - 1))
+    N[np.arange(len(s)), span] = 1.0
+    lower: dict[int, Array] = {}
+    for k in range(1, p + 1):
+        lower[k - 1] = N
+        N = _raise_degree(N, knots, k, s)
 
-    def basis(p: int) -> Array:
-        i = np.arange(p + 1)
-        binom = np.array([comb(p, k) for k in i], dtype=float)
-        return binom * s[:, None] ** i * (1.0 - s[:, None]) ** (p - i)
+    d1 = _differentiate(lower[p - 1], knots, p)
+    d2 = _differentiate(_differentiate(lower[p - 2], knots, p - 1), knots, p)
+    return N, d1, d2
 
-    def difference(b: Array) -> Array:
-        """(b_{i-1} - b_i) for i = 0..len, with b_{-1} = b_{len} = 0."""
-        pad = np.pad(b, ((0, 0), (1, 1)))
-        return pad[:, :-1] - pad[:, 1:]
 
-    b3 = basis(3)
-    return basis(5), 5.0 * difference(basis(4)), 20.0 * difference(difference(b3))
+def _ratio(num: Array, den: Array) -> Array:
+    """num / den with 0 where den is 0 (the recursion's 0/0 = 0 at repeated knots)."""
+    safe = np.where(den > 0, den, 1.0)
+    return np.where(den > 0, num / safe, 0.0)
+
+
+def _raise_degree(N: Array, knots: Array, k: int, s: Array) -> Array:
+    """Degree-k basis functions from the degree-(k-1) ones N (m, L + 1): (m, L)."""
+    L = N.shape[1] - 1
+    i = np.arange(L)
+    left = _ratio(s[:, None] - knots[i], (knots[i + k] - knots[i])[None, :])
+    right = _ratio(knots[i + k + 1] - s[:, None], (knots[i + k + 1] - knots[i + 1])[None, :])
+    return left * N[:, :-1] + right * N[:, 1:]
+
+
+def _differentiate(N: Array, knots: Array, k: int) -> Array:
+    """d/ds of the degree-k functions, from the degree-(k-1) ones (or their derivatives) N
+    (m, L + 1): ``k (N_i / (t_{i+k} - t_i) - N_{i+1} / (t_{i+k+1} - t_{i+1}))``, (m, L)."""
+    L = N.shape[1] - 1
+    i = np.arange(L)
+    a = _ratio(np.ones(L), knots[i + k] - knots[i])
+    b = _ratio(np.ones(L), knots[i + k + 1] - knots[i + 1])
+    return k * (N[:, :-1] * a - N[:, 1:] * b)
 
 
 class BasisMatrices(NamedTuple):
