@@ -15,7 +15,10 @@ from ..errors import PlanError
 from ..nlp.problem import TrajectoryProblem
 from .backends import BACKENDS, Backend, available
 
-__all__ = ["SolverChoice", "choose_solver"]
+__all__ = ["AUTO", "SolverChoice", "choose_solver", "requested_backend"]
+
+#: The backend ``auto`` picks.
+AUTO = "slsqp"
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,10 @@ def choose_solver(requested: str, problem: TrajectoryProblem) -> SolverChoice:
         if missing:
             raise PlanError(f"planner.solver = {requested!r} cannot be used: {missing}")
         return SolverChoice(requested, f"named by planner.solver ({shape})")
-    return SolverChoice(
-        "slsqp", f"auto, the fastest backend measured on every task class ({shape})"
-    )
+    return SolverChoice(AUTO, f"auto, the fastest backend measured on every task class ({shape})")
+
+
+def requested_backend(requested: str) -> type[Backend] | None:
+    """The backend class ``planner.solver = requested`` will use (None for an unknown name,
+    which :func:`choose_solver` refuses)."""
+    return BACKENDS.get(AUTO if requested == "auto" else requested)

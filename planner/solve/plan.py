@@ -31,7 +31,7 @@ from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
 from .attempt import Attempt, solve_attempt
 from .backends import Backend, SolverSettings
-from .choice import SolverChoice, choose_solver
+from .choice import SolverChoice, choose_solver, requested_backend
 from .guesses import Guess, avoided_obstacles, initial_guesses
 from .recheck import dense_times
 from .refine import Refinement, refine
@@ -71,6 +71,9 @@ def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
         PlanError: when no attempt can be made (no initial guess exists, or the named
             solver's library is not installed).
     """
+    backend = requested_backend(scenario.options.solver)
+    if backend is not None:
+        backend.load()  # before BLAS is held, so that the backend's own BLAS is held too
     with one_blas_thread():
         return _plan(scenario, progress)
 

@@ -11,21 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
-from functools import lru_cache
 
 from threadpoolctl import ThreadpoolController
 
 __all__ = ["one_blas_thread"]
 
 
-@lru_cache(maxsize=1)
-def _controller() -> ThreadpoolController:
-    # Made once (inspecting the loaded libraries costs 0.2 ms; limiting with it, 10 us).
-    return ThreadpoolController()
-
-
 @contextmanager
 def one_blas_thread() -> Iterator[None]:
-    """BLAS limited to one thread inside the block."""
-    with _controller().limit(limits=1, user_api="blas"):
+    """Every BLAS loaded at entry limited to one thread inside the block. The libraries are
+    looked up afresh each time (0.3 ms), so one loaded since the last block is held too."""
+    with ThreadpoolController().limit(limits=1, user_api="blas"):
         yield

@@ -91,6 +91,14 @@ class Backend(ABC):
         """Why this backend cannot run here, naming what to install ("" when it can)."""
         return ""
 
+    @classmethod
+    def load(cls) -> None:
+        """Load the compiled code this backend runs, if not yet loaded: :func:`planner.plan`
+        calls it before it holds BLAS to one thread, so that the backend's own BLAS is held
+        too (a library loaded later keeps its own thread count). Nothing by default; a
+        backend that cannot run here (see :meth:`missing`) loads nothing."""
+        return None
+
     @abstractmethod
     def solve(
         self,

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import PlanError
-from ._ipopt_c import INF, IpoptCallbacks, IpoptOutcome, ipopt_solve, library_path
+from ._ipopt_c import INF, IpoptCallbacks, IpoptOutcome, _library, ipopt_solve, library_path
 from .base import Array, Backend, BackendResult, Monitor, NlpFunctions, SolverSettings, Status
 
 __all__ = ["IpoptBackend"]
@@ -106,6 +106,11 @@ class IpoptBackend(Backend):
         except PlanError as err:
             return str(err)
         return ""
+
+    @classmethod
+    def load(cls) -> None:
+        if not cls.missing():
+            _library()
 
     def __init__(
         self,

@@ -49,6 +49,10 @@ class SlsqpBackend(Backend):
     def __init__(self, direct: bool = True) -> None:
         self.direct = direct
 
+    @classmethod
+    def load(cls) -> None:
+        routine()
+
     def solve(
         self,
         nlp: NlpFunctions,
