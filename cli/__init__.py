@@ -21,18 +21,25 @@ import sys
 
 
 def _run_as_the_command() -> bool:
-    """Whether this process is ``armplan`` (the console script) or ``python -m cli``."""
+    """Whether this process is ``armplan`` (the console script) or ``python -m cli``, from
+    the interpreter's own command line (its options skipped, with their values)."""
     argv = sys.orig_argv
-    for i, arg in enumerate(argv[1:], start=1):
-        if arg == "-m":
-            return argv[i + 1 : i + 2] == ["cli"]
-        if arg == "-c":
+    i = 1
+    while i < len(argv):
+        arg = argv[i]
+        if arg.startswith("-m"):
+            return (arg[2:] or (argv[i + 1] if i + 1 < len(argv) else "")) == "cli"
+        if arg.startswith("-c") or arg == "-":
             return False
         if not arg.startswith("-"):
             return arg.replace("\\", "/").rsplit("/", 1)[-1] == "armplan"
+        i += 2 if arg in ("-X", "-W", "--check-hash-based-pycs") else 1
     return False
 
 
+#: Whether this process is the command (then interrupts are held from here to :func:`main`,
+#: and again once the command has finished, to the process's end).
+_AS_COMMAND = _run_as_the_command()
 #: The signal mask from before start-up held SIGINT; :func:`main` restores it. Held first,
 #: released at once when this is not the command.
 _startup_mask = (
@@ -40,7 +47,7 @@ _startup_mask = (
     if hasattr(_signal, "pthread_sigmask")
     else None
 )
-if _startup_mask is not None and not _run_as_the_command():
+if _startup_mask is not None and not _AS_COMMAND:
     _signal.pthread_sigmask(_signal.SIG_SETMASK, _startup_mask)
     _startup_mask = None
 
@@ -57,15 +64,21 @@ def _parser():
     from .commands import COMMANDS
 
     class Version(argparse.Action):
-        """``--version``; importlib.metadata (~20 ms) loaded only when asked."""
+        """``--version``."""
 
         def __call__(self, parser, namespace, values, option_string=None):
-            from importlib.metadata import version
+            from planner.version import __version__
 
-            print(f"armplan {version('armplan')}")
+            print(f"armplan {__version__}")
             parser.exit()
 
-    p = argparse.ArgumentParser(
+    class Parser(argparse.ArgumentParser):
+        """Usage errors as one line (argparse's own print the usage first)."""
+
+        def error(self, message: str):
+            self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    p = Parser(
         prog="armplan",
         description=(
             "Plan power-optimal trajectories for planar redundant arms and check them in MuJoCo."
@@ -85,7 +98,19 @@ def _parser():
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``armplan`` command; returns the exit status."""
+    """Run the ``armplan`` command; returns the exit status.
+
+    Run as the command, an interrupt after the command has finished (while Python unloads
+    its libraries, a few tenths of a second) is held to the end: the work is done and
+    reported, and the process ends with the command's own status."""
+    try:
+        return _main(argv)
+    finally:
+        if _AS_COMMAND:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+
+
+def _main(argv: list[str] | None) -> int:
     global _startup_mask
     command = "armplan"
     try:

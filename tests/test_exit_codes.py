@@ -78,7 +78,7 @@ def test_an_interrupt_at_any_moment_is_exit_130_and_one_line(delay):
     """From the moment armplan's own code runs (the interpreter's start-up, before it, is
     Python's): during imports, loading, planning."""
     p = subprocess.Popen(
-        [*ARMPLAN, "plan", "scenarios/paper_p2p_obstacles.toml", "-q"],
+        [*ARMPLAN, "plan", "scenarios/polyline_5r.toml", "-q"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -105,12 +105,20 @@ def test_an_interrupt_after_armplans_first_line_is_held_until_main(tmp_path):
         "time.sleep(0.05)  # held: not raised here\n"
         "sys.exit(cli.main(['--help']))\n"
     )
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}  # this checkout's cli, whatever is installed
     r = subprocess.run(
-        [sys.executable, str(launcher)], capture_output=True, text=True, cwd=ROOT, timeout=60
+        [sys.executable, str(launcher)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=60,
     )
     assert r.returncode == 130 and r.stderr == "armplan: interrupted\n" and r.stdout == ""
     probe = "import signal, cli; print(sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])))"
-    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, env=env
+    )
     assert r.returncode == 0 and r.stdout.strip() == "[]"
 
 
@@ -135,3 +143,48 @@ def test_an_early_interrupt_never_shows_a_traceback_through_armplan():
         if "interrupted" in err and "Traceback" not in err:
             assert err.strip().endswith(": interrupted") and len(err.strip().splitlines()) == 1
             assert p.returncode == 130, (delay_ms, p.returncode)
+
+
+def test_an_interrupt_after_the_command_has_finished_keeps_its_status(tmp_path):
+    """Once main() has returned (the work done and reported), an interrupt while Python
+    unloads its libraries is held: the process ends with the command's own status."""
+    launcher = tmp_path / "armplan"
+    launcher.write_text(
+        "import os, signal, sys, time\n"
+        "import cli\n"
+        "status = cli.main(['validate', 'no-such.toml', 'no-such.npz'])\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "time.sleep(0.05)\n"
+        "sys.exit(status)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run(
+        [sys.executable, str(launcher)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "interrupted" not in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("argv", "command"),
+    [
+        (["py", "-m", "cli", "plan"], True),
+        (["py", "-mcli"], True),
+        (["py", "-X", "importtime", "-W", "ignore", "-m", "cli"], True),
+        (["py", "-I", "/venv/bin/armplan", "plan"], True),
+        (["py", "-c", "armplan"], False),
+        (["py", "-m", "pytest"], False),
+        (["py", "-"], False),
+        (["py", "tool.py", "armplan"], False),
+    ],
+)
+def test_the_command_is_told_from_the_interpreters_command_line(argv, command, monkeypatch):
+    import cli
+
+    monkeypatch.setattr(sys, "orig_argv", argv)
+    assert cli._run_as_the_command() is command
