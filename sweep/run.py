@@ -164,7 +164,7 @@ def run(
         if isinstance(executor, str)
         else executor
     )
-    done = store.open()
+    done = store.open(validated=validate)
     progress = Progress(spec.name, spec.count(), stream=stream, quiet=quiet)
     feed = _Feed(spec, out_dir, validate, done, store, progress, t0)
     table = _execute(feed, ex, owned, store)

@@ -34,6 +34,8 @@ RESULTS_NAME = "results.parquet"
 #: Statuses of rows that say how a run went rather than what the scenario gives: a later
 #: run into the same folder plans these points again.
 RETRIED = ("error", "timeout")
+#: What :meth:`ResultStore.done` reads of each row.
+_DONE_COLUMNS = ("scenario_hash", "status", "validation", "objective")
 _JOURNALS = ".journal"
 
 
@@ -82,19 +84,20 @@ class ResultStore:
     def _journals(self) -> list[Path]:
         return sorted((self.out / _JOURNALS).glob("run-*.arrows"))
 
-    def done(self) -> set[str]:
+    def done(self, validated: bool = False) -> set[str]:
         """The hashes of the rows already on disk (table and journals) whose outcome is
         the scenario's own (every status but ``error`` and ``timeout``, which a rerun
-        tries again); checks that the folder holds this sweep's columns."""
+        tries again); with ``validated``, a plan's row only once it holds MuJoCo's verdict
+        (a sweep resumed with ``--validate`` validates what an earlier run without it
+        planned). Checks that the folder holds this sweep's columns."""
         hashes: set[str] = set()
 
         def add(batch: pa.RecordBatch | pa.Table) -> None:
-            for h, s in zip(
-                batch.column("scenario_hash").to_pylist(),
-                batch.column("status").to_pylist(),
-                strict=True,
+            for h, s, verdict, objective in zip(
+                *(batch.column(c).to_pylist() for c in _DONE_COLUMNS), strict=True
             ):
-                if s in RETRIED:
+                unchecked = validated and verdict is None and objective is not None
+                if s in RETRIED or unchecked:
                     hashes.discard(h)
                 else:
                     hashes.add(h)
@@ -106,16 +109,16 @@ class ResultStore:
                 where = self.results_path
                 raise SweepError(f"{where}: not a readable Parquet file: {exc}") from None
             self._check_schema(found, self.results_path)
-            add(pq.read_table(self.results_path, columns=["scenario_hash", "status"]))
+            add(pq.read_table(self.results_path, columns=list(_DONE_COLUMNS)))
         for j in self._journals():
             for b in _read_journal(j):
                 self._check_schema(b.schema, j)
                 add(b)
         return hashes
 
-    def open(self) -> set[str]:
+    def open(self, validated: bool = False) -> set[str]:
         """Take the folder (one run at a time), start this run's journal; returns
-        :meth:`done`."""
+        :meth:`done` (``validated`` as there)."""
         self.out.mkdir(parents=True, exist_ok=True)
         lock = open(self.out / ".lock", "wb")  # noqa: SIM115 (held until close())
         try:
@@ -125,7 +128,7 @@ class ResultStore:
             raise SweepError(f"{self.out}: another sweep is writing into this folder") from None
         self._lock = lock
         try:
-            hashes = self.done()
+            hashes = self.done(validated)
         except BaseException:
             self.release()
             raise

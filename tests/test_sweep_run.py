@@ -4,6 +4,7 @@ planner run directly, resume after an interruption or a crash, and faults as row
 from __future__ import annotations
 
 import dataclasses
+import shutil
 import time
 
 import numpy as np
@@ -71,6 +72,18 @@ def test_rerun_skips_every_done_point_and_extends_a_grown_sweep(fast_run, tmp_pa
     assert (more.ran, more.skipped) == (2, 6)
     assert more.table.slice(0, 6).drop(["trajectory"]).equals(fast_run.table.drop(["trajectory"]))
     assert more.table["duration"].to_pylist()[6:] == [20.0, 20.0]
+
+
+def test_resuming_with_validate_validates_what_was_planned_without(fast_run, tmp_path):
+    folder = tmp_path / "out"
+    shutil.copytree(fast_run.out_dir, folder)
+    checked = sweep.run(fast_run.spec.path, out=folder, workers=2, validate=True, plots=False)
+    assert (checked.ran, checked.skipped) == (6, 0)
+    ours = checked.table.slice(0, 6)  # the sweep's own points first (a grown sweep's after)
+    assert ours["validation"].to_pylist() == ["passed"] * 6
+    assert ours["objective"].to_pylist() == fast_run.table["objective"].to_pylist()
+    again = sweep.run(fast_run.spec.path, out=folder, workers=1, validate=True, plots=False)
+    assert (again.ran, again.skipped) == (0, 6)
 
 
 def test_a_folder_of_another_sweep_is_refused(fast_run, tmp_path):
