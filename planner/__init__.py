@@ -9,6 +9,8 @@ backends, re-checks) -> a :class:`Trajectory`. The planner never imports MuJoCo 
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
+from .version import __version__ as __version__
+
 if TYPE_CHECKING:
     from .check import Check
     from .errors import ArmError, ArmplanError, PlanError, ScenarioError, TrajectoryFileError

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +22,7 @@ from numpy.typing import NDArray
 
 from planner import Check, Scenario, Trajectory
 from planner.fileio import atomic_write_text
+from planner.version import __version__
 from planner.world.obstacles import Contact
 
 from .forward import Simulation
@@ -130,7 +130,7 @@ class ValidationReport:
                 "arm": sc.arm.as_dict(),
                 "obstacles": [o.as_dict() for o in sc.obstacles],
             },
-            "versions": {"armplan": version("armplan"), "mujoco": mujoco.__version__},
+            "versions": {"armplan": __version__, "mujoco": mujoco.__version__},
             "planner": {
                 "success": tr.success,
                 "message": tr.message,

@@ -15,8 +15,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
-from importlib.metadata import PackageNotFoundError, version
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,6 +27,7 @@ from ..motion.trajectory import Trajectory
 from ..nlp.build import build_problem, make_basis
 from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
+from ..version import __version__
 from .attempt import Attempt, solve_attempt
 from .backends import Backend, SolverSettings
 from .choice import SolverChoice, choose_solver, requested_backend
@@ -44,14 +43,6 @@ __all__ = ["plan"]
 
 Array = NDArray[np.float64]
 Progress = Callable[[str], None]
-
-
-@lru_cache(maxsize=1)
-def _version() -> str:
-    try:
-        return version("armplan")
-    except PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "unknown"
 
 
 def plan(scenario: Scenario, progress: Progress | None = None) -> PlanResult:
@@ -201,7 +192,7 @@ def _result(
         "start": winner,
         "refinements": refined.rounds,
         "solver": starts.solver.name,
-        "armplan_version": _version(),
+        "armplan_version": __version__,
     }
     return PlanResult(
         success=success,
