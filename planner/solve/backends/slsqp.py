@@ -116,12 +116,11 @@ class _Driver:
         while True:
             self.step(state, self.f, self.g, self.C, self.d, self.x, self.mult,
                       self.xl, self.xu, self.buffer, self.indices)  # fmt: skip
+            if abs(state["mode"]) == 1 and not np.array_equal(self.x, self.at):
+                self.f, self.g = self._objective()  # minimize's cache: once per point
             if state["mode"] == 1:
-                self.f, self.g = self._objective()
                 self._rows(values=True)
             if state["mode"] == -1:
-                if not np.array_equal(self.x, self.at):
-                    self.f, self.g = self._objective()
                 self._rows(values=False)
             if state["iter"] > previous and monitor is not None:
                 calls += 1
@@ -174,21 +173,31 @@ def _minimize(
                 {"type": kind, "fun": lambda z, p=part: p(z)[0], "jac": lambda z, p=part: p(z)[1]}
             )
     reasons: list[str] = []
+    last: list[Array] = []
+
+    class Stop(Exception):
+        """Raised by the callback; SciPy before 1.17 does not catch StopIteration there."""
 
     def callback(intermediate_result) -> None:
-        reason = monitor(intermediate_result.x, len(reasons) + 1) if monitor else None
+        # SciPy 1.17 passes an OptimizeResult, earlier versions the bare iterate.
+        x = np.array(getattr(intermediate_result, "x", intermediate_result), dtype=float)
+        last[:] = [x]
+        reason = monitor(x, len(reasons) + 1) if monitor else None
         reasons.append(reason or "")
         if reason:
-            raise StopIteration
+            raise Stop
 
-    res = minimize(
-        nlp.objective,
-        z0,
-        jac=True,
-        method="SLSQP",
-        constraints=cons,
-        options={"maxiter": settings.max_iterations, "ftol": settings.tolerance},
-        callback=callback if monitor else None,
-    )
+    try:
+        res = minimize(
+            nlp.objective,
+            z0,
+            jac=True,
+            method="SLSQP",
+            constraints=cons,
+            options={"maxiter": settings.max_iterations, "ftol": settings.tolerance},
+            callback=callback if monitor else None,
+        )
+    except Stop:
+        return last[0], -1, len(reasons), reasons[-1]
     stopped = reasons[-1] if reasons else ""
     return np.asarray(res.x), int(res.status), int(res.nit), stopped
