@@ -24,13 +24,15 @@ __all__ = ["FORCE_HELP", "Output", "check_outputs"]
 
 FORCE_HELP = "replace existing files that armplan did not write"
 
-#: What each kind of output is called in messages.
+#: What each kind of output is called in messages, with its article.
 KINDS = {
-    "trajectory": "armplan trajectory (.npz)",
-    "report": "armplan report (.json)",
-    "recording": "Rerun recording (.rrd)",
-    "model": "armplan MJCF model (.xml)",
+    "trajectory": "an armplan trajectory (.npz)",
+    "report": "an armplan report (.json)",
+    "recording": "a Rerun recording (.rrd)",
+    "model": "an armplan MJCF model (.xml)",
 }
+#: The file name ending of each kind.
+SUFFIXES = {"trajectory": ".npz", "report": ".json", "recording": ".rrd", "model": ".xml"}
 
 
 @dataclass(frozen=True)
@@ -58,13 +60,16 @@ def check_outputs(outputs: Sequence[Output], inputs: Sequence[Path], force: bool
 def _check_target(out: Output, force: bool) -> None:
     p = out.path
     if p.is_dir():
-        raise UsageError(f"{p} is a folder; give a file name for the {KINDS[out.kind]}")
+        raise UsageError(f"{p} is a folder; give a file name for {KINDS[out.kind]}")
+    suffix = SUFFIXES[out.kind]
+    if p.suffix.lower() != suffix:
+        raise UsageError(f"{p}: give a name ending in {suffix} for {KINDS[out.kind]}")
     if p.exists() or p.is_symlink():
         if not p.is_file():
             raise UsageError(f"{p} exists and is not a regular file; it is not overwritten")
         if not force and not _is_kind(p, out.kind):
             raise UsageError(
-                f"{p} exists and is not an {KINDS[out.kind]}; it is not overwritten "
+                f"{p} exists and is not {KINDS[out.kind]}; it is not overwritten "
                 "(--force replaces it)"
             )
     folder = p.parent

@@ -31,7 +31,8 @@ def plan_rows(result: PlanResult) -> Rows:
         ("solve time", f"{result.wall_time * 1e3:.1f} ms"),
         (
             "iterations",
-            f"{result.iterations} ({len(result.starts)} starts, {result.refinements} refinements)",
+            f"{result.iterations} ({_count(len(result.starts), 'start')}, "
+            f"{_count(result.refinements, 'refinement')})",
         ),
         ("winning start", result.start),
         ("solver", f"{result.solver}: {result.solver_reason}"),
@@ -60,7 +61,12 @@ def plan_rows(result: PlanResult) -> Rows:
     lim = result.tightest_limit()
     if lim is not None:
         margin = -lim.measured
-        state = "at the bound" if margin <= lim.tolerance else f"margin {margin:.3g} {lim.unit}"
+        if margin < -lim.tolerance:
+            state = f"violated by {-margin:.3g} {lim.unit}"
+        elif margin <= lim.tolerance:
+            state = "at the bound"
+        else:
+            state = f"margin {margin:.3g} {lim.unit}"
         rows.append(("tightest limit", f"{lim.name} {state} ({lim.where})"))
     rows.extend(("note", note) for note in result.notes)
     return rows
@@ -108,3 +114,8 @@ def run_rows(run: RunResult) -> Rows:
     rows.append(("verdict", run.verdict))
     rows.append(("files", f"{run.trajectory_path}, {run.report_path}, {run.recording_path}"))
     return rows
+
+
+def _count(k: int, noun: str) -> str:
+    """``1 start``, ``4 starts``."""
+    return f"{k} {noun}{'' if k == 1 else 's'}"

@@ -14,8 +14,11 @@ from .errors import ArmplanError
 
 
 def fmt(x: float) -> str:
-    """A float as a user typed it: ``-1.0``, ``inf``, ``nan``, ``0.01``."""
-    return repr(float(x))
+    """A float as a user typed it: ``-1.0``, ``inf``, ``nan``, ``0.01``; to twelve digits, so
+    that a value computed by a sweep (``0.1 * 3 - 0.304``) shows as ``-0.004``, not
+    ``-0.0040000000000000036``, while one typed with up to twelve digits shows as typed.
+    The one way armplan's messages show a number."""
+    return repr(float(f"{float(x):.12g}"))
 
 
 def readonly(a: NDArray[Any]) -> NDArray[Any]:
@@ -55,7 +58,7 @@ def real_number(
         raise error(f"{name} must be a number, got {type(value).__name__} {value!r}")
     x = float(value)
     if math.isnan(x):
-        raise error(f"{name} must be a number, got nan")
+        raise error(f"{name} must be a finite number, got nan")
     if math.isinf(x) and not allow_inf:
         raise error(f"{name} must be finite, got {fmt(x)}")
     return x

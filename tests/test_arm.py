@@ -19,7 +19,7 @@ def make(**kw) -> PlanarArm:
 @pytest.mark.parametrize(
     ("kw", "message"),
     [
-        (dict(lengths=[0.4, math.nan, 0.2]), "arm.lengths[1] must be a number, got nan"),
+        (dict(lengths=[0.4, math.nan, 0.2]), "arm.lengths[1] must be a finite number, got nan"),
         (dict(lengths=[0.4, math.inf, 0.2]), "arm.lengths[1] must be finite, got inf"),
         (dict(lengths=[0.4, 0.0, 0.2]), "arm.lengths[1] must be > 0, got 0.0"),
         (dict(lengths=[]), "arm.lengths must have at least one entry"),
@@ -31,9 +31,9 @@ def make(**kw) -> PlanarArm:
         (dict(com_fractions=[0.5, -0.1, 0.5]), "arm.com_fractions[1] must be in [0, 1]"),
         (dict(com_fractions=[0.5, 0.5]), "arm.com_fractions must have 3 entries"),
         (dict(inertias=[0.1, -0.01, 0.1]), "arm.inertias[1] must be >= 0, got -0.01"),
-        (dict(inertias=[0.1, math.nan, 0.1]), "arm.inertias[1] must be a number, got nan"),
+        (dict(inertias=[0.1, math.nan, 0.1]), "arm.inertias[1] must be a finite number, got nan"),
         (dict(link_radius=-0.01), "arm.link_radius must be >= 0, got -0.01"),
-        (dict(link_radius=math.nan), "arm.link_radius must be a number, got nan"),
+        (dict(link_radius=math.nan), "arm.link_radius must be a finite number, got nan"),
         (dict(gravity=math.inf), "arm.gravity must be finite, got inf"),
         (dict(gravity=-9.81), "arm.gravity must be >= 0"),
         (dict(base=[0.0]), "arm.base must have 2 entries"),
@@ -60,7 +60,10 @@ def test_bad_parameters_name_the_field(kw, message):
         (dict(q_min=[0.0, 0.0, 0.0], q_max=[1.0, 0.0, 1.0]), "arm.limits.q_min[1] must be <"),
         (dict(qd_max=[1.0, 0.0, 1.0]), "arm.limits.qd_max[1] must be > 0, got 0.0"),
         (dict(qdd_max=[1.0, -3.0, 1.0]), "arm.limits.qdd_max[1] must be > 0, got -3.0"),
-        (dict(tau_max=[1.0, math.nan, 1.0]), "arm.limits.tau_max[1] must be a number, got nan"),
+        (
+            dict(tau_max=[1.0, math.nan, 1.0]),
+            "arm.limits.tau_max[1] must be a finite number, got nan",
+        ),
         (dict(q_min=[0.0, 0.0], q_max=[1.0, 1.0, 1.0]), "must have the same length"),
     ],
 )

@@ -93,7 +93,7 @@ def test_every_kind_of_bad_scenario_exits_2_naming_the_key(tmp_path, capsys):
         (GOOD, "task.goal", [2.0, 0.0], "task.goal is out of reach"),
         (GOOD, "task.q_start", [0.1, 0.5], "task.q_start must have 3 entries"),
         (GOOD, "arm.limits.q_min", [-3.0, 4.0, -3.0], "arm.limits.q_min[1] must be <"),
-        (GOOD, "duration", float("nan"), "duration must be a number, got nan"),
+        (GOOD, "duration", float("nan"), "duration must be a finite number, got nan"),
         (GOOD, "arm.gravity", float("inf"), "arm.gravity must be finite, got inf"),
         (PATH, "task.path", {"type": "curve"}, "task.path.type must be one of"),
         (
@@ -134,7 +134,7 @@ def test_run_writes_the_recording_where_asked(tmp_path):
         (["model", "-o", "x.xml"], "give a scenario file or --paper-arm"),
         (
             ["model", "scenarios/paper_point_to_point.toml", "--paper-arm", "-o", "x.xml"],
-            "give a scenario file or --paper-arm (not both)",
+            "give a scenario file or --paper-arm, not both",
         ),
         (["model", "--paper-arm"], "the following arguments are required: -o/--output"),
         (["model", "scenarios/missing.toml", "-o", "x.xml"], "no such file"),
@@ -150,5 +150,26 @@ def test_demo_on_a_folder_without_paper_scenarios_exits_2(tmp_path):
     (tmp_path / "other.toml").write_text("name = 'x'\n")
     r = run("demo", "--scenarios", str(tmp_path), "--out", str(tmp_path / "out"))
     assert r.returncode == 2
-    assert f"no paper_*.toml scenarios in {tmp_path}" in r.stderr and "Traceback" not in r.stderr
-    assert not (tmp_path / "out").exists()
+    assert f"--scenarios {tmp_path}: no paper_*.toml scenarios there" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "out").exists()
+    missing = tmp_path / "nowhere"
+    r = run("demo", "--scenarios", str(missing), "--out", str(tmp_path / "out"))
+    assert (
+        r.returncode == 2
+        and r.stderr == f"armplan demo: error: --scenarios {missing}: does not exist\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "suffix"),
+    [
+        (["plan", "scenarios/paper_point_to_point.toml", "-o", "{d}/traj.json"], ".npz"),
+        (["plan", "scenarios/paper_point_to_point.toml", "-o", "{d}/traj"], ".npz"),
+        (["model", "--paper-arm", "-o", "{d}/arm.mjcf"], ".xml"),
+    ],
+)
+def test_an_output_named_for_another_format_is_refused(tmp_path, args, suffix):
+    args = [a.replace("{d}", str(tmp_path)) for a in args]
+    r = run(*args, cwd=ROOT)
+    assert r.returncode == 2 and f"give a name ending in {suffix}" in r.stderr
+    assert len(r.stderr.splitlines()) == 1 and list(tmp_path.iterdir()) == []

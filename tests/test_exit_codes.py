@@ -56,16 +56,26 @@ def test_demo_shows_a_bad_case_as_a_row_and_runs_the_others(tmp_path):
     assert (tmp_path / "out" / "paper_point_to_point.rrd").exists()
 
 
-def test_long_work_reports_progress_unless_quiet(tmp_path):
-    """Off a terminal: a line every few seconds once the work has taken two; --quiet: none."""
-    slow = ROOT / "scenarios" / "inspection_polyline.toml"
-    r = run("plan", str(slow))
-    lines = [line for line in r.stderr.splitlines() if line.strip()]
-    assert lines and all(line.startswith("[") and " s] " in line for line in lines)
-    assert any("iteration" in line and "worst violation" in line for line in lines)
-    quiet = run("plan", str(slow), "--quiet")
-    assert quiet.stderr == "" and quiet.stdout == r.stdout.replace(
-        _solve_time(r.stdout), _solve_time(quiet.stdout)
+def test_long_work_reports_progress_unless_quiet():
+    """Off a terminal: a line every few seconds once the work has taken two (a 30 s plan,
+    read for 9 s and then interrupted); --quiet: none, and the same summary."""
+    p = subprocess.Popen(
+        [*ARMPLAN, "plan", "scenarios/polyline_5r.toml"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    time.sleep(9.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    lines = [line for line in err.splitlines() if line.strip()][:-1]  # the last: interrupted
+    assert len(lines) >= 2 and all(line.startswith("[") and " s] " in line for line in lines)
+    assert any("iteration" in line and "worst violation" in line for line in lines), lines
+    case = ROOT / "scenarios" / "paper_p2p_obstacles.toml"
+    loud, quiet = run("plan", str(case)), run("plan", str(case), "--quiet")
+    assert quiet.stderr == "" and quiet.stdout == loud.stdout.replace(
+        _solve_time(loud.stdout), _solve_time(quiet.stdout)
     )
 
 

@@ -43,9 +43,13 @@ def execute(args: argparse.Namespace) -> int:
     from ..outputs import Output, check_outputs
     from ..progress import Progress
 
-    files = sorted(Path(args.scenarios).glob("paper_*.toml"))
+    folder = Path(args.scenarios)
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise UsageError(f"--scenarios {folder}: {what}")
+    files = sorted(folder.glob("paper_*.toml"))
     if not files:
-        raise UsageError(f"demo: no paper_*.toml scenarios in {args.scenarios}")
+        raise UsageError(f"--scenarios {folder}: no paper_*.toml scenarios there")
     cases = []
     for f in files:
         try:

@@ -39,8 +39,10 @@ def execute(args: argparse.Namespace) -> int:
 
     from ..outputs import Output, check_outputs
 
-    if args.paper_arm == (args.scenario is not None):
-        raise UsageError("model: give a scenario file or --paper-arm (not both)")
+    if args.paper_arm and args.scenario is not None:
+        raise UsageError("give a scenario file or --paper-arm, not both")
+    if not args.paper_arm and args.scenario is None:
+        raise UsageError("give a scenario file or --paper-arm")
     inputs = [args.scenario] if args.scenario is not None else []
     check_outputs([Output(args.output, "model")], inputs, args.force)
     if args.paper_arm:

@@ -77,12 +77,13 @@ def execute(args: argparse.Namespace) -> int:
     report = validate(scenario, trajectory, limits, progress=progress)
     progress.done()
     print(f"{scenario.name}: {args.trajectory} checked in MuJoCo {mujoco.__version__}")
-    print_rows(validation_rows(report))
+    rows = validation_rows(report)
     rendering = None
     if args.rrd is not None:
         skip = Rendering.skip("rendering turned off")
         rendering = render_replay(report) if args.render else skip
-        print(f"  MuJoCo's view  {rendering.describe()}")
+        rows.append(("MuJoCo's view", rendering.describe()))
+    print_rows(rows)
     if args.report is not None:
         write_report(report, args.report, rendering=rendering)
         print(f"  wrote {args.report}")

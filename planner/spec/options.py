@@ -13,6 +13,7 @@ import numbers
 from dataclasses import dataclass, fields
 from typing import Any, Literal
 
+from .._coerce import fmt
 from ..errors import ScenarioError
 from ..ranges import LIMITS
 
@@ -136,7 +137,7 @@ class PlannerOptions:
 def _shown(v: Any) -> str:
     """A value as the user wrote it: ``10.5``, ``'speed'``, ``nan``."""
     if isinstance(v, float):
-        return repr(float(v))
+        return fmt(v)
     return repr(v)
 
 
@@ -160,7 +161,7 @@ def _check_field(name: str, v: Any) -> None:
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
             raise ScenarioError(f"{key} must be a number, got {_shown(v)}")
         if math.isnan(v):
-            raise ScenarioError(f"{key} must be a number, got nan")
+            raise ScenarioError(f"{key} must be a finite number, got nan")
         if math.isinf(v):
             raise ScenarioError(f"{key} must be finite, got {_shown(v)}")
         if v < bound or (strict and v == bound):

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .._coerce import real_number
+from .._coerce import fmt, real_number
 from ..errors import ScenarioError
 
 __all__ = ["Table", "number_value", "points_value", "shown", "vector_value"]
@@ -17,7 +17,7 @@ __all__ = ["Table", "number_value", "points_value", "shown", "vector_value"]
 
 def shown(x: Any) -> str:
     """A value as the user wrote it, numbers as floats: ``-1.0``, ``'speed'``."""
-    return repr(float(x)) if isinstance(x, (int, float)) and not isinstance(x, bool) else repr(x)
+    return fmt(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else repr(x)
 
 
 class Table:
