@@ -2,7 +2,7 @@
 
 On a terminal (stderr by default)::
 
-    shelf_power_duration [##########..........]  60/120  50%  3.1 plans/s  ETA 19 s  2 failed
+    shelf_power_duration [##########..........]  60/120  50%  3.1 plans/s  ETA 19 s  2 not solved
 
 Elsewhere (a log, CI), the same facts as a plain line every ``interval`` seconds.
 """
@@ -64,7 +64,7 @@ class Progress:
         left = self.total - self.done
         eta = f"ETA {format_duration(left / rate)}" if rate > 0 and left > 0 else "ETA -"
         pct = 100.0 * self.done / self.total if self.total else 100.0
-        fail = f"  {self.failed} failed" if self.failed else ""
+        fail = f"  {self.failed} not solved" if self.failed else ""
         counts = f"{self.done}/{self.total}  {pct:3.0f}%  {rate:.3g} plans/s  {eta}{fail}"
         if self.tty:
             full = int(self.width * self.done / self.total) if self.total else self.width

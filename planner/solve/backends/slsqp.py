@@ -175,7 +175,7 @@ def _minimize(
     reasons: list[str] = []
     last: list[Array] = []
 
-    class Stop(Exception):
+    class MonitorStopError(Exception):
         """Raised by the callback; SciPy before 1.17 does not catch StopIteration there."""
 
     def callback(intermediate_result) -> None:
@@ -185,7 +185,7 @@ def _minimize(
         reason = monitor(x, len(reasons) + 1) if monitor else None
         reasons.append(reason or "")
         if reason:
-            raise Stop
+            raise MonitorStopError
 
     try:
         res = minimize(
@@ -197,7 +197,7 @@ def _minimize(
             options={"maxiter": settings.max_iterations, "ftol": settings.tolerance},
             callback=callback if monitor else None,
         )
-    except Stop:
+    except MonitorStopError:
         return last[0], -1, len(reasons), reasons[-1]
     stopped = reasons[-1] if reasons else ""
     return np.asarray(res.x), int(res.status), int(res.nit), stopped
