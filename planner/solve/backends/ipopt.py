@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import PlanError
+from ..threads import libraries_changed
 from ._ipopt_c import INF, IpoptCallbacks, IpoptOutcome, _library, ipopt_solve, library_path
 from .base import Array, Backend, BackendResult, Monitor, NlpFunctions, SolverSettings, Status
 
@@ -109,8 +110,9 @@ class IpoptBackend(Backend):
 
     @classmethod
     def load(cls) -> None:
-        if not cls.missing():
+        if _library.cache_info().currsize == 0 and not cls.missing():
             _library()
+            libraries_changed()
 
     def __init__(
         self,

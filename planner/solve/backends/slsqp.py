@@ -14,6 +14,7 @@ import warnings
 
 import numpy as np
 
+from ..threads import libraries_changed
 from .base import Array, Backend, BackendResult, Monitor, NlpFunctions, SolverSettings, Status
 from .slsqp_routine import routine
 
@@ -51,7 +52,8 @@ class SlsqpBackend(Backend):
 
     @classmethod
     def load(cls) -> None:
-        routine()
+        if routine.cache_info().currsize == 0 and routine() is not None:
+            libraries_changed()
 
     def solve(
         self,
