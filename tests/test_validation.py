@@ -94,6 +94,7 @@ def test_a_different_arm_fails_the_torque_check(good, tmp_path):
     assert failed == {"torque.samples", "scenario.match"}
     match = next(c for c in data["checks"] if c["name"] == "scenario.match")
     assert "arm.masses" in match["where"]
+    assert match["text"].startswith("scenario.match: 2 differences (tolerance 0) at arm.masses")
 
 
 def test_inconsistent_velocities_fail_the_consistency_check(good, tmp_path):

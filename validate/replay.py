@@ -158,7 +158,13 @@ def _file_checks(
     if trajectory.scenario_text:
         diffs = _scenario_differences(scenario, trajectory.scenario_text)
         checks.append(
-            Check("scenario.match", float(len(diffs)), 0.0, "differences", ", ".join(diffs))
+            Check(
+                "scenario.match",
+                float(len(diffs)),
+                0.0,
+                "difference" if len(diffs) == 1 else "differences",
+                ", ".join(diffs),
+            )
         )
     T, t = trajectory.duration, trajectory.t
     if abs(T - scenario.duration) > 1e-12 * scenario.duration or trajectory.n != arm.n:
