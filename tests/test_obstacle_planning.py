@@ -71,3 +71,30 @@ def test_no_avoidance_plan_collides_and_says_where():
     contacts = contact_scan(Scene.build(scenario.arm, scenario.obstacles), q, t)
     assert contacts and {c.obstacle for c in contacts} == {0}
     assert max(c.depth for c in contacts) > 1e-4
+
+
+def test_more_ik_seeds_never_lose_a_branchs_clear_solution():
+    """Each elbow branch is represented by its nearest solution clear of the obstacles
+    (judged by shapely here), so asking for more branches (more seeds) never leaves fewer
+    clear ones; shelf_pocket plans with 4, 8 and 16 starts (with a branch's nearest solution
+    taken first and filtered afterwards, 16 seeds found no clear one)."""
+    from dataclasses import replace
+
+    from planner.model.ik import ik_branches
+
+    scenario = load_scenario(ROOT / "scenarios" / "shelf_pocket.toml")
+    task, margin = scenario.task, scenario.options.margin
+
+    def clear(q):
+        return bool(shapely_clearance(scenario, q[None, :])[0] >= margin)
+
+    found = [
+        ik_branches(scenario.arm, task.goal, task.q_start, k, task.goal_angle, keep=clear)
+        for k in (2, 4, 8, 16, 32)
+    ]
+    sizes = [len(f) for f in found]
+    assert sizes[0] >= 1 and sizes == sorted(sizes), sizes
+    assert all(clear(q) for f in found for q in f)
+    for starts in (4, 8, 16):
+        result = plan(replace(scenario, options=replace(scenario.options, starts=starts)))
+        assert result.success, (starts, result.message)

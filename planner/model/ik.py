@@ -6,6 +6,8 @@ Used for the planner's initial guesses and for checking that a goal is reachable
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -94,10 +96,17 @@ def _nearest_turn(arm: PlanarArm, q: Array, ref: Array) -> Array:
 
 
 def ik_branches(
-    arm: PlanarArm, target: Array, q_ref: Array, count: int, angle: float | None = None
+    arm: PlanarArm,
+    target: Array,
+    q_ref: Array,
+    count: int,
+    angle: float | None = None,
+    keep: Callable[[Array], bool] | None = None,
 ) -> list[Array]:
     """IK solutions for ``target``, one per elbow branch, nearest to ``q_ref`` first; at
-    most ``count``.
+    most ``count``; with ``keep``, only solutions it accepts (clear of obstacles, say): each
+    branch is then represented by its nearest accepted solution, so that more seeds never
+    lose a branch's admissible one behind an inadmissible one nearer ``q_ref``.
 
     A branch is the sign pattern of ``sin(q_2), ..., sin(q_n)``: solutions with the same
     pattern are joined by self-motion without passing a straight elbow, and rest-to-rest
@@ -127,6 +136,8 @@ def ik_branches(
         qm, okm = solve_ik_batch(arm, target, mirrors)
         solutions.extend(qm[okm])
     found = [_nearest_turn(arm, q, q_ref) for q in solutions]
+    if keep is not None:
+        found = [f for f in found if keep(f)]
     found.sort(key=lambda f: float(np.linalg.norm(f - q_ref)))
     branches: dict[tuple[bool, ...], Array] = {}
     for f in found:

@@ -9,6 +9,7 @@ several of these guesses and keeps the best feasible plan.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -82,8 +83,9 @@ def _point_to_point(scenario: Scenario, task: PointToPointTask) -> list[Guess]:
     arm, count = scenario.arm, scenario.options.starts
     if task.q_goal is not None:
         return _motions(scenario, task.q_start, task.q_goal, "minimum jerk to q_goal", count)
-    branches = ik_branches(arm, task.goal, task.q_start, 2 * count, task.goal_angle)  # type: ignore[arg-type]
-    branches = [b for b in branches if _is_free(scenario, b)][:count]
+    free = partial(_is_free, scenario)
+    goal, angle = task.goal, task.goal_angle
+    branches = ik_branches(arm, goal, task.q_start, 2 * count, angle, keep=free)[:count]  # type: ignore[arg-type]
     if not branches:
         raise PlanError(
             "no inverse-kinematics solution reaches task.goal within the joint limits"
@@ -102,8 +104,8 @@ def _path(scenario: Scenario, task: PathTask) -> list[Guess]:
     if task.q_start is not None:
         starts = [task.q_start]
     else:
-        seeds = ik_branches(arm, path.start, np.zeros(arm.n), 2 * count)
-        starts = [s for s in seeds if _is_free(scenario, s)][:count]
+        free = partial(_is_free, scenario)
+        starts = ik_branches(arm, path.start, np.zeros(arm.n), 2 * count, keep=free)[:count]
         if not starts:
             raise PlanError(
                 "no inverse-kinematics solution puts the tip on the path's start"
