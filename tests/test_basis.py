@@ -28,20 +28,21 @@ def test_quintic_is_bernstein():
 
 
 @pytest.mark.parametrize("T", [0.5, 3.0, 30.0])
-@pytest.mark.parametrize("K", [6, 7, 13, 40])
-def test_matrices_equal_scipys_de_boor_evaluation(K, T):
-    """armplan's own Cox-de Boor table against SciPy's BSpline of the same clamped knots
-    (values and both derivatives, at 1001 times including both ends): to 1e-15 of each
-    matrix's largest entry."""
+@pytest.mark.parametrize("K", [6, 7, 8, 13, 16, 25, 40])
+def test_matrices_equal_scipys_bspline_bit_for_bit(K, T):
+    """armplan's evaluation against SciPy's BSpline of the same clamped knots and its first
+    two derivatives, at 1001 evenly spaced times, both ends and 200 random ones: equal to
+    the last bit (the same arithmetic), so plans do not depend on which one ran."""
     from scipy.interpolate import BSpline
 
     basis = TrajectoryBasis("quintic" if K == 6 else "bspline", T, K)
-    t = np.linspace(0, T, 1001)
+    rng = np.random.default_rng(K)
+    t = np.r_[np.linspace(0, T, 1001), rng.uniform(0, T, 200)]
     spline = BSpline(basis.knots, np.eye(K), 5, extrapolate=True)
     s = t / T
     expected = (spline(s), spline.derivative(1)(s) / T, spline.derivative(2)(s) / T**2)
     for got, want in zip(basis.matrices(t), expected, strict=True):
-        assert np.max(np.abs(got - want)) <= 1e-15 * np.max(np.abs(want))
+        assert got.tobytes() == want.tobytes()
 
 
 def test_derivative_matrices_match_central_differences(basis):

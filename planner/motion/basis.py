@@ -15,9 +15,9 @@ Coefficients are an array ``C`` of shape (K, n) [rad]: ``q(t) = B0(t) @ C``,
 ``qd(t) = B1(t) @ C`` [rad/s], ``qdd(t) = B2(t) @ C`` [rad/s^2], with the basis matrices
 computed once per set of times. The B-spline's convex-hull property gives exact bounds:
 ``|qd_j(t)| <= max_i |V_ij|`` for the velocity control points V of
-:meth:`TrajectoryBasis.velocity_control_points`. The matrices come from the Cox-de Boor
-recursion here (tested against SciPy's ``BSpline`` to 1e-15), which keeps scipy.interpolate
-(0.2 s to import) out of planning.
+:meth:`TrajectoryBasis.velocity_control_points`. The matrices are SciPy's ``BSpline``
+values, computed here by the same arithmetic (equal bit for bit, tested), which keeps
+scipy.interpolate (0.2 s to import) out of planning.
 """
 
 from __future__ import annotations
@@ -49,55 +49,60 @@ def _knots(K: int) -> Array:
 @lru_cache(maxsize=32)
 def _matrices(kind: str, duration: float, K: int, times: bytes) -> BasisMatrices:
     t = np.frombuffer(times, dtype=float)
-    b0, b1, b2 = _de_boor(_knots(K), t / duration)
-    out = BasisMatrices(b0, b1 / duration, b2 / duration**2)
+    s = t / duration
+    knots = _knots(K)
+    coefficients = np.r_[np.eye(K), np.zeros((DEGREE + 1, K))]  # padded to len(knots)
+    first = _derivative(knots, coefficients, DEGREE)
+    second = _derivative(*first)
+    out = BasisMatrices(
+        _evaluate(knots, coefficients, DEGREE, s),
+        _evaluate(*first, s) / duration,
+        _evaluate(*second, s) / duration**2,
+    )
     for a in out:
         a.flags.writeable = False
     return out
 
 
-def _de_boor(knots: Array, s: Array) -> tuple[Array, Array, Array]:
-    """All K basis functions of the clamped degree-5 spline on ``knots`` at ``s`` (m,) in
-    [0, 1], and their first two derivatives in s, each (m, K): the Cox-de Boor recursion
-    over the whole table (vectorised over s, a loop over the degree only), derivatives by
-    the derivative formula on the lower degrees. The last interval includes s = 1."""
-    p, K = DEGREE, len(knots) - DEGREE - 1
-    span = np.clip(np.searchsorted(knots, s, side="right") - 1, p, K - 1)
-    N = np.zeros((len(s), len(knots) - 1))
-    N[np.arange(len(s)), span] = 1.0
-    lower: dict[int, Array] = {}
-    for k in range(1, p + 1):
-        lower[k - 1] = N
-        N = _raise_degree(N, knots, k, s)
-
-    d1 = _differentiate(lower[p - 1], knots, p)
-    d2 = _differentiate(_differentiate(lower[p - 2], knots, p - 1), knots, p)
-    return N, d1, d2
+# The basis matrices are SciPy's (``BSpline(knots, eye(K), 5)`` and its ``derivative(1)``
+# and ``derivative(2)``), computed here in SciPy's own order of floating-point operations
+# (tested equal bit for bit), so that planning does not import scipy.interpolate (0.2 s).
 
 
-def _ratio(num: Array, den: Array) -> Array:
-    """num / den with 0 where den is 0 (the recursion's 0/0 = 0 at repeated knots)."""
-    safe = np.where(den > 0, den, 1.0)
-    return np.where(den > 0, num / safe, 0.0)
+def _derivative(t: Array, c: Array, k: int) -> tuple[Array, Array, int]:
+    """The derivative of the spline (knots t, coefficients c (len(t), K), degree k) as a
+    spline of degree k - 1 on t[1:-1], as SciPy's ``splder`` forms it."""
+    dt = t[k + 1 : -1] - t[1 : -k - 1]
+    c = (c[1 : -1 - k] - c[: -2 - k]) * k / dt[:, None]
+    return t[1:-1], np.r_[c, np.zeros((k, c.shape[1]))], k - 1
 
 
-def _raise_degree(N: Array, knots: Array, k: int, s: Array) -> Array:
-    """Degree-k basis functions from the degree-(k-1) ones N (m, L + 1): (m, L)."""
-    L = N.shape[1] - 1
-    i = np.arange(L)
-    left = _ratio(s[:, None] - knots[i], (knots[i + k] - knots[i])[None, :])
-    right = _ratio(knots[i + k + 1] - s[:, None], (knots[i + k + 1] - knots[i + 1])[None, :])
-    return left * N[:, :-1] + right * N[:, 1:]
+def _evaluate(t: Array, c: Array, k: int, s: Array) -> Array:
+    """The spline's K columns at s (m,) in [0, 1], (m, K): the knot interval of each s
+    (the last one includes s = 1), its k + 1 nonzero basis values, summed in order."""
+    span = np.clip(np.searchsorted(t, s, side="right") - 1, k, len(t) - k - 2)
+    h = _nonzero(t, k, s, span)
+    out = np.zeros((len(s), c.shape[1]))
+    for a in range(k + 1):
+        out += c[span - k + a, :] * h[:, a, None]
+    return out
 
 
-def _differentiate(N: Array, knots: Array, k: int) -> Array:
-    """d/ds of the degree-k functions, from the degree-(k-1) ones (or their derivatives) N
-    (m, L + 1): ``k (N_i / (t_{i+k} - t_i) - N_{i+1} / (t_{i+k+1} - t_{i+1}))``, (m, L)."""
-    L = N.shape[1] - 1
-    i = np.arange(L)
-    a = _ratio(np.ones(L), knots[i + k] - knots[i])
-    b = _ratio(np.ones(L), knots[i + k + 1] - knots[i + 1])
-    return k * (N[:, :-1] * a - N[:, 1:] * b)
+def _nonzero(t: Array, k: int, s: Array, span: Array) -> Array:
+    """The k + 1 nonzero degree-k basis functions at s, for i = span - k .. span, (m, k + 1):
+    de Boor's recurrence, vectorised over s."""
+    h = np.zeros((len(s), k + 1))
+    h[:, 0] = 1.0
+    for j in range(1, k + 1):
+        hh = h[:, :j].copy()
+        h[:, 0] = 0.0
+        for n in range(1, j + 1):
+            right, left = t[span + n], t[span + n - j]
+            same = right == left
+            w = hh[:, n - 1] / np.where(same, 1.0, right - left)
+            h[:, n - 1] += np.where(same, 0.0, w * (right - s))
+            h[:, n] = np.where(same, 0.0, w * (s - left))
+    return h
 
 
 class BasisMatrices(NamedTuple):
