@@ -3,7 +3,7 @@ the problem's shape.
 
 ``auto`` picks SLSQP (:mod:`.backends.slsqp`): measured against IPOPT
 (``benchmarks/plan_backends.py``) on B1 and every shipped scenario, point to point, among
-obstacles and along paths, SLSQP was 1.8x to 22x faster and never at a higher objective
+obstacles and along paths, SLSQP was 1.8x to 11x faster and never at a higher objective
 (README, "Solver backends"). IPOPT is there to be named.
 """
 
