@@ -32,12 +32,11 @@ from threadpoolctl import threadpool_limits
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from planner import Scenario
-from planner.nlp.build import build_problem
 from planner.nlp.curvature import lagrangian_hessian
 from planner.nlp.problem import TrajectoryProblem
 from planner.solve.backends import Backend, NlpFunctions, SolverSettings, get_backend
 from planner.solve.backends.ipopt import IpoptBackend
-from planner.solve.guesses import avoided_obstacles, initial_guesses
+from planner.solve.guesses import initial_guesses, scenario_problem
 from planner.solve.precondition import preconditioner
 from planner.solve.recheck import plan_checks
 from validate import load_scenario
@@ -121,9 +120,7 @@ def run_case(name: str, configs: list[str], repeats: int) -> list[Row]:
     scenario = load(name)
     opts = scenario.options
     guesses = initial_guesses(scenario)
-    problem = build_problem(
-        scenario.arm, scenario.task, opts, scenario.duration, obstacles=avoided_obstacles(scenario)
-    )
+    problem = scenario_problem(scenario)
     base = problem.maps
     x0s = [problem.layout.basis.fit(g.t, g.q).reshape(-1) for g in guesses]
     J0 = problem.objective_at(problem.evaluate(base.z_of(x0s[0])))[0]

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .common import count
+
 if TYPE_CHECKING:
     from planner import PlanResult, Scenario
     from validate import RunResult, ValidationReport
@@ -31,8 +33,8 @@ def plan_rows(result: PlanResult) -> Rows:
         ("solve time", f"{result.wall_time * 1e3:.1f} ms"),
         (
             "iterations",
-            f"{result.iterations} ({_count(len(result.starts), 'start')}, "
-            f"{_count(result.refinements, 'refinement')})",
+            f"{result.iterations} ({count(len(result.starts), 'start')}, "
+            f"{count(result.refinements, 'refinement')})",
         ),
         ("winning start", result.start),
         ("solver", f"{result.solver}: {result.solver_reason}"),
@@ -114,8 +116,3 @@ def run_rows(run: RunResult) -> Rows:
     rows.append(("verdict", run.verdict))
     rows.append(("files", f"{run.trajectory_path}, {run.report_path}, {run.recording_path}"))
     return rows
-
-
-def _count(k: int, noun: str) -> str:
-    """``1 start``, ``4 starts``."""
-    return f"{k} {noun}{'' if k == 1 else 's'}"

@@ -103,31 +103,39 @@ def test_an_interrupt_at_any_moment_is_exit_130_and_one_line(delay):
     assert err.strip().splitlines() == [err.strip()] and err.strip().endswith("interrupted")
 
 
+#: This checkout's cli, whatever is installed.
+THIS_CHECKOUT = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def run_launcher(tmp_path, body: str, cwd) -> subprocess.CompletedProcess:
+    """Run a console script named ``armplan`` that imports cli, then runs ``body``."""
+    launcher = tmp_path / "armplan"
+    launcher.write_text("import os, signal, sys, time\nimport cli\n" + body)
+    return subprocess.run(
+        [sys.executable, str(launcher)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=THIS_CHECKOUT,
+        timeout=120,
+    )
+
+
 def test_an_interrupt_after_armplans_first_line_is_held_until_main(tmp_path):
     """A console script named armplan that interrupts itself right after ``import cli`` (the
     moment before main() runs): exit 130, one line; imported by another program, cli holds
     nothing."""
-    launcher = tmp_path / "armplan"
-    launcher.write_text(
-        "import os, signal, sys, time\n"
-        "import cli\n"
+    r = run_launcher(
+        tmp_path,
         "os.kill(os.getpid(), signal.SIGINT)\n"
         "time.sleep(0.05)  # held: not raised here\n"
-        "sys.exit(cli.main(['--help']))\n"
-    )
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}  # this checkout's cli, whatever is installed
-    r = subprocess.run(
-        [sys.executable, str(launcher)],
-        capture_output=True,
-        text=True,
+        "sys.exit(cli.main(['--help']))\n",
         cwd=ROOT,
-        env=env,
-        timeout=60,
     )
     assert r.returncode == 130 and r.stderr == "armplan: interrupted\n" and r.stdout == ""
     probe = "import signal, cli; print(sorted(signal.pthread_sigmask(signal.SIG_BLOCK, [])))"
     r = subprocess.run(
-        [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, env=env
+        [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, env=THIS_CHECKOUT
     )
     assert r.returncode == 0 and r.stdout.strip() == "[]"
 
@@ -158,23 +166,13 @@ def test_an_early_interrupt_never_shows_a_traceback_through_armplan():
 def test_an_interrupt_after_the_command_has_finished_keeps_its_status(tmp_path):
     """Once main() has returned (the work done and reported), an interrupt while Python
     unloads its libraries is held: the process ends with the command's own status."""
-    launcher = tmp_path / "armplan"
-    launcher.write_text(
-        "import os, signal, sys, time\n"
-        "import cli\n"
+    r = run_launcher(
+        tmp_path,
         "status = cli.main(['validate', 'no-such.toml', 'no-such.npz'])\n"
         "os.kill(os.getpid(), signal.SIGINT)\n"
         "time.sleep(0.05)\n"
-        "sys.exit(status)\n"
-    )
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    r = subprocess.run(
-        [sys.executable, str(launcher)],
-        capture_output=True,
-        text=True,
+        "sys.exit(status)\n",
         cwd=tmp_path,
-        env=env,
-        timeout=120,
     )
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "interrupted" not in r.stderr

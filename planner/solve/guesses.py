@@ -8,6 +8,7 @@ several of these guesses and keeps the best feasible plan.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
 
@@ -19,7 +20,9 @@ from ..errors import PlanError
 from ..model.arm import PlanarArm
 from ..model.ik import ik_branches, solve_ik
 from ..motion.profiles import along_path, minimum_jerk, minimum_jerk_blend, with_via
+from ..nlp.build import build_problem
 from ..nlp.constraints.corridor import default_corner_times
+from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
 from ..spec.task import PathTask, PointToPointTask
 from ..world.obstacles import ObstacleSet
@@ -45,6 +48,19 @@ def avoided_obstacles(scenario: Scenario) -> ObstacleSet | None:
     if scenario.obstacles and scenario.options.avoid_obstacles:
         return scenario.obstacle_set
     return None
+
+
+def scenario_problem(scenario: Scenario, extra_times: Sequence[float] = ()) -> TrajectoryProblem:
+    """The NLP of ``scenario`` (:func:`~planner.nlp.build.build_problem`) on its samples plus
+    ``extra_times`` [s], around the obstacles it asks to avoid."""
+    return build_problem(
+        scenario.arm,
+        scenario.task,
+        scenario.options,
+        scenario.duration,
+        extra_times=extra_times,
+        obstacles=avoided_obstacles(scenario),
+    )
 
 
 def initial_guesses(scenario: Scenario) -> list[Guess]:

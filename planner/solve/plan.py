@@ -24,14 +24,14 @@ from ..model.dynamics import inverse_dynamics
 from ..model.kinematics import tip_position
 from ..motion.basis import TrajectoryBasis
 from ..motion.trajectory import Trajectory
-from ..nlp.build import build_problem, make_basis
+from ..nlp.build import make_basis
 from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
 from ..version import __version__
 from .attempt import Attempt, solve_attempt
 from .backends import Backend, SolverSettings
 from .choice import SolverChoice, choose_solver, requested_backend
-from .guesses import Guess, avoided_obstacles, initial_guesses
+from .guesses import Guess, initial_guesses, scenario_problem
 from .recheck import dense_times
 from .refine import Refinement, refine
 from .reporting import reporting_monitor
@@ -106,13 +106,7 @@ def _solve_starts(
     is not solved (local optima of different branches differ by orders of magnitude, and
     such a start has never won)."""
     opts = scenario.options
-    problem = build_problem(
-        scenario.arm,
-        scenario.task,
-        opts,
-        scenario.duration,
-        obstacles=avoided_obstacles(scenario),
-    )
+    problem = scenario_problem(scenario)
     solver = choose_solver(opts.solver, problem)
     say(f"solver: {solver.name} ({solver.reason})")
     backend: Backend = solver.backend()

@@ -19,12 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..check import Check
-from ..nlp.build import build_problem
 from ..nlp.problem import TrajectoryProblem
 from ..spec.scenario import Scenario
 from .attempt import Attempt, solve_attempt
 from .backends import Backend, SolverSettings
-from .guesses import avoided_obstacles
+from .guesses import scenario_problem
 from .recheck import plan_checks
 
 __all__ = ["Refinement", "dense_checks", "refine"]
@@ -98,14 +97,7 @@ def refine(
             if not new_times:
                 break
             extra |= new_times
-            problem = build_problem(
-                scenario.arm,
-                scenario.task,
-                opts,
-                scenario.duration,
-                extra_times=sorted(extra),
-                obstacles=avoided_obstacles(scenario),
-            )
+            problem = scenario_problem(scenario, extra_times=sorted(extra))
             problem.objective_scale = objective_scale
             what = f"{len(extra)} check points added"
         elif rounds == 0:

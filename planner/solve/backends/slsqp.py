@@ -201,5 +201,4 @@ def _minimize(
         )
     except MonitorStopError:
         return last[0], -1, len(reasons), reasons[-1]
-    stopped = reasons[-1] if reasons else ""
-    return np.asarray(res.x), int(res.status), int(res.nit), stopped
+    return np.asarray(res.x), int(res.status), int(res.nit), ""
